@@ -1,0 +1,34 @@
+# seewhy — two commands: `make demo` (set up + main job) and `make test` (set up + tests).
+# Both are idempotent: the second run finds everything in place and reinstalls nothing.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.seewhy-installed
+KB     ?= sqlite:///seewhy.db
+
+.PHONY: setup demo test lint bench clean
+
+$(STAMP): pyproject.toml scripts/system-deps.sh
+	bash scripts/system-deps.sh
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install -q -e '.[test,postgres,bench]'
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+demo: setup
+	$(BIN)/seewhy demo --kb $(KB)
+
+lint: setup
+	$(BIN)/ruff check .
+
+test: setup lint
+	$(BIN)/seewhy regress tests/regress/example.toml
+	$(BIN)/pytest
+
+bench: setup
+	$(BIN)/python bench/kb.py --json bench/kb.json
+	$(BIN)/python bench/reasoning.py --json bench/reasoning.json
+
+clean:
+	rm -rf $(VENV) seewhy.db seewhy.db-wal seewhy.db-shm

@@ -1,0 +1,42 @@
+"""Voxel-grid keypoints (thesis §4.3.1, §6.4.1) and surface normals."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+
+def voxel_keypoints(points: np.ndarray, voxel_size: float) -> np.ndarray:
+    """Indices of keypoints: for every occupied voxel of a grid of edge
+    ``voxel_size`` (anchored at the cloud's minimum corner, as PCL's VoxelGrid),
+    the point nearest to the voxel centre (§4.3.1: "the nearest point to each
+    voxel center is selected as a key point"). Sorted by voxel."""
+    origin = points.min(axis=0)
+    cell = np.floor((points - origin) / voxel_size).astype(np.int64)
+    centre = origin + (cell + 0.5) * voxel_size
+    dist = np.einsum("ij,ij->i", points - centre, points - centre)
+    dims = cell.max(axis=0) + 1
+    key = np.ravel_multi_index(cell.T, dims)
+    order = np.lexsort((dist, key))
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = key[order][1:] != key[order][:-1]
+    return order[first]
+
+
+def estimate_normals(
+    points: np.ndarray, k: int = 12, viewpoint: np.ndarray | None = None
+) -> np.ndarray:
+    """Unit normals by PCA of the ``k`` nearest neighbours (smallest-eigenvalue
+    eigenvector of the neighbourhood covariance), flipped to face ``viewpoint``
+    (the sensor origin by default, as PCL's ``flipNormalTowardsViewpoint``)."""
+    k = min(k, len(points))
+    _, nn = cKDTree(points).query(points, k=k)
+    nbr = points[nn]
+    nbr = nbr - nbr.mean(axis=1, keepdims=True)
+    cov = np.einsum("nki,nkj->nij", nbr, nbr)
+    _, vecs = np.linalg.eigh(cov)
+    normals = vecs[:, :, 0]
+    vp = np.zeros(3) if viewpoint is None else viewpoint
+    flip = np.einsum("ij,ij->i", normals, vp - points) < 0
+    normals[flip] *= -1
+    return normals

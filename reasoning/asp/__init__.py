@@ -1,0 +1,1 @@
+"""The ASP engine: commented clingo encodings (``*.lp`` here) and a small driver."""

@@ -1,0 +1,219 @@
+"""The knowledge base: writes, integrity, soft retraction, undo, revisions, history."""
+
+from __future__ import annotations
+
+import sqlite3
+
+import pytest
+
+from kb.errors import DuplicateError, IntegrityError, NotFoundError, StaleRevisionError
+from kb.formats.document import ArgumentRecord, Document, RelationRecord
+from kb.store import KnowledgeBase
+from reasoning.framework import AF, BAF
+
+
+def content(url: str) -> dict[str, list[tuple]]:
+    """Every row of every table, for byte-for-byte content comparisons."""
+    path = url.removeprefix("sqlite:///")
+    con = sqlite3.connect(path)
+    tables = [r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type='table'")]
+    dump = {t: sorted(map(tuple, con.execute(f"SELECT * FROM {t}"))) for t in tables}
+    con.close()
+    return dump
+
+
+def small(kb: KnowledgeBase, name: str = "f") -> None:
+    for a in "abc":
+        kb.add_argument(name, a)
+    kb.add_attack(name, "a", "b")
+    kb.add_attack(name, "b", "c")
+
+
+def test_snapshot_is_the_reasoning_value(kb):
+    small(kb)
+    af = kb.snapshot("f")
+    assert isinstance(af, AF) and not isinstance(af, BAF)
+    assert af == AF("abc", [("a", "b"), ("b", "c")])
+    kb.add_support("f", "c", "a", weight=2.0)
+    baf = kb.snapshot("f")
+    assert isinstance(baf, BAF)
+    assert baf.supports == {("c", "a")} and baf.support_weight(("c", "a")) == 2.0
+    g = kb.graph("f")
+    assert g.has_edge("c", "a", key="support") and g.has_edge("a", "b", key="attack")
+
+
+def test_argument_structure_and_provenance_round_trip(kb):
+    kb.add_argument(
+        "learner1", "h1", label="red → push", premises=("color=red",), conclusion="push",
+        weight=0.5, kind="hypothesis", source="learner", actor="abl",
+    )  # fmt: skip
+    (arg,) = kb.arguments("learner1")
+    assert arg.premises == ("color=red",) and arg.conclusion == "push"
+    assert arg.source == "learner" and arg.actor == "abl" and arg.weight == 0.5
+
+
+@pytest.mark.parametrize(
+    "op",
+    [
+        lambda kb: kb.add_attack("f", "a", "zz"),
+        lambda kb: kb.add_attack("g", "a", "b"),  # other framework
+        lambda kb: kb.add_support("f", "zz", "a"),
+        lambda kb: kb.add_relation("f", "likes", "a", "b"),
+        lambda kb: kb.add_argument("f", "a"),  # duplicate
+        lambda kb: kb.add_argument("f", "  "),
+        lambda kb: kb.add_attack("f", "a", "b"),  # duplicate edge
+        lambda kb: kb.add_argument("f", "d", source="oracle"),
+        lambda kb: kb.retract_argument("f", "zz"),
+        lambda kb: kb.retract_relation("f", "attack", "c", "a"),
+        lambda kb: kb.undo(9999),
+    ],
+)
+def test_refused_changes_change_nothing(kb, kb_url, op):
+    small(kb)
+    kb.create_framework("g")
+    kb.add_argument("g", "x")
+    before = content(kb_url)
+    with pytest.raises((IntegrityError, NotFoundError)):
+        op(kb)
+    assert content(kb_url) == before
+
+
+def test_retracted_argument_cannot_be_attacked_and_takes_its_relations(kb):
+    small(kb)
+    kb.retract_argument("f", "b")
+    assert kb.snapshot("f") == AF("ac", [])
+    with pytest.raises(IntegrityError):
+        kb.add_attack("f", "a", "b")
+    assert kb.integrity_problems() == []
+
+
+def test_failing_bulk_import_leaves_content_unchanged(kb, kb_url):
+    small(kb)
+    before = content(kb_url)
+    args = [ArgumentRecord(str(i)) for i in range(5000)]
+    rels = [RelationRecord("attack", str(i), str(i + 1)) for i in range(4999)]
+    rels.append(RelationRecord("attack", "0", "missing"))
+    with pytest.raises(IntegrityError, match="missing"):
+        kb.import_document(Document("big", args, rels))
+    with pytest.raises(DuplicateError):
+        kb.import_document(Document("f", [ArgumentRecord("a")]))
+    assert content(kb_url) == before
+
+
+def test_bulk_import_collapses_duplicate_edges_and_links_to_existing(kb):
+    small(kb)
+    doc = Document(
+        "f",
+        [ArgumentRecord("d"), ArgumentRecord("e", source="perception")],
+        [RelationRecord("attack", "d", "a"), RelationRecord("attack", "d", "a"),
+         RelationRecord("attack", "a", "b"), RelationRecord("support", "e", "e")],
+    )  # fmt: skip
+    kb.import_document(doc)
+    fw = kb.snapshot("f")
+    assert set(fw.names) == set("abcde")
+    assert fw.attacks == {("a", "b"), ("b", "c"), ("d", "a")}
+    assert fw.supports == {("e", "e")}
+    assert kb.integrity_problems() == []
+
+
+def test_undo_of_every_op_restores_the_previous_state(kb):
+    small(kb)
+    steps = [
+        lambda: kb.add_argument("f", "d"),
+        lambda: kb.add_attack("f", "c", "a"),
+        lambda: kb.add_support("f", "a", "c", weight=3.0),
+        lambda: kb.retract_relation("f", "attack", "a", "b"),
+        lambda: kb.retract_argument("f", "b"),
+        lambda: kb.import_document(Document("f", [ArgumentRecord("x")],
+                                            [RelationRecord("attack", "x", "a")])),
+        lambda: kb.create_framework("other"),
+    ]  # fmt: skip
+    for step in steps:
+        before_fw, before_doc = kb.snapshot("f"), kb.export_document("f")
+        txid = step()
+        undo_tx = kb.undo(txid)
+        assert kb.snapshot("f") == before_fw
+        assert sorted(kb.export_document("f").relations, key=repr) == sorted(
+            before_doc.relations, key=repr
+        )
+        assert {a.name for a in kb.export_document("f").arguments} == {
+            a.name for a in before_doc.arguments
+        }
+        kb.undo(undo_tx)  # redo: the undo is itself undoable
+        kb.undo(undo_tx + 1)  # and back again
+        assert kb.snapshot("f") == before_fw
+    assert kb.integrity_problems() == []
+
+
+def test_undo_refuses_when_a_restored_relation_lost_its_argument(kb, kb_url):
+    small(kb)
+    tx = kb.retract_relation("f", "attack", "a", "b")
+    kb.retract_argument("f", "b")
+    before = content(kb_url)
+    with pytest.raises(IntegrityError, match="no longer live"):
+        kb.undo(tx)
+    assert content(kb_url) == before
+
+
+def test_snapshot_at_a_revision_is_time_travel(kb):
+    small(kb)
+    r1 = kb.revision("f")
+    tx = kb.retract_argument("f", "a")
+    kb.undo(tx)
+    kb.add_argument("f", "z")
+    assert kb.snapshot("f", at_revision=r1) == AF("abc", [("a", "b"), ("b", "c")])
+    assert kb.snapshot("f", at_revision=tx) == AF("bc", [("b", "c")])
+    assert set(kb.snapshot("f").names) == set("abcz")
+
+
+def test_stale_revision_is_refused(kb):
+    small(kb)
+    seen = kb.revision("f")
+    kb.add_argument("f", "d", expected_revision=seen)
+    with pytest.raises(StaleRevisionError, match="reload"):
+        kb.add_argument("f", "e", expected_revision=seen)
+    assert "e" not in kb.snapshot("f")
+
+
+def test_history_and_changes_since(kb):
+    small(kb)
+    entries = kb.history("f")
+    assert [e.op for e in entries] == [
+        "create_framework", "add_argument", "add_argument", "add_argument",
+        "add_attack", "add_attack",
+    ]  # fmt: skip
+    assert len({e.txid for e in entries}) == 5  # create+first argument share a transaction
+    last = entries[-1].seq
+    kb.add_argument("f", "d", actor="alice", note="why not")
+    new = kb.changes_since(last)
+    assert [(e.op, e.actor, e.after["name"]) for e in new] == [("add_argument", "alice", "d")]
+    assert kb.history("f", limit=1) == new
+    assert kb.transactions()[-1].note == "why not"
+
+
+def test_facts_are_recorded_with_provenance(kb):
+    kb.add_fact("obj1", "has_part", "handle", confidence=0.9, framework="scene")
+    (fact,) = kb.facts("obj1")
+    assert fact["predicate"] == "has_part" and fact["confidence"] == 0.9
+    assert fact["provenance"] == "perception"
+
+
+def test_transaction_groups_operations(kb):
+    with kb.transaction(actor="bob", note="batch") as tx:
+        tx.add_argument("f", "a")
+        tx.add_argument("f", "b")
+        tx.add_relation("f", "attack", "a", "b")
+    assert kb.revision("f") == tx.txid
+    with pytest.raises(IntegrityError), kb.transaction() as tx2:
+        tx2.add_argument("f", "c")
+        tx2.add_relation("f", "attack", "c", "nope")
+    assert "c" not in kb.snapshot("f")
+    kb.undo(tx.txid)
+    assert len(kb.snapshot("f")) == 0
+
+
+def test_migrations_are_idempotent(kb_url):
+    KnowledgeBase(kb_url).close()
+    before = content(kb_url)
+    KnowledgeBase(kb_url).close()
+    assert content(kb_url) == before

@@ -1,0 +1,322 @@
+"""``seewhy kb …``: create, edit, import, export and inspect the knowledge base."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import asdict
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from kb import formats
+from kb.errors import KBError
+from kb.store import KnowledgeBase
+from reasoning.framework import FrameworkError
+
+app = typer.Typer(no_args_is_help=True)
+add_app = typer.Typer(no_args_is_help=True, help="Add an argument, attack or support.")
+retract_app = typer.Typer(no_args_is_help=True, help="Retract an argument, attack or support.")
+app.add_typer(add_app, name="add")
+app.add_typer(retract_app, name="retract")
+
+out = Console()
+err = Console(stderr=True)
+
+KbUrl = Annotated[
+    str | None,
+    typer.Option("--kb", envvar="SEEWHY_KB", help="KB URL (default sqlite:///seewhy.db)."),
+]
+FrameworkName = Annotated[str, typer.Option("--framework", "-F", help="Framework name.")]
+Actor = Annotated[str | None, typer.Option(help="Who makes the change (default: login).")]
+Note = Annotated[str | None, typer.Option(help="Why the change is made.")]
+Revision = Annotated[
+    int | None,
+    typer.Option("--expected-revision", help="Refuse if the framework moved past this revision."),
+]
+JsonFlag = Annotated[bool, typer.Option("--json", help="Machine-readable JSON output.")]
+
+
+@contextmanager
+def user_errors() -> Iterator[None]:
+    """Turn the project's refusals into a one-line message on stderr and exit code 2."""
+    try:
+        yield
+    except (formats.FormatError, KBError, FrameworkError, OSError) as exc:
+        err.print(f"[bold red]error:[/] {exc}", highlight=False, markup=True, soft_wrap=True)
+        raise typer.Exit(2) from None
+
+
+def open_kb(url: str | None) -> KnowledgeBase:
+    return KnowledgeBase(url)
+
+
+@app.command("init")
+def init(kb: KbUrl = None) -> None:
+    """Create (or upgrade) the knowledge base schema."""
+    with user_errors(), open_kb(kb) as store:
+        out.print(f"knowledge base ready at [bold]{store.url}[/]")
+
+
+@app.command("import")
+def import_(
+    file: Annotated[Path, typer.Argument(help="File to import.")],
+    kb: KbUrl = None,
+    framework: Annotated[
+        str | None, typer.Option("--framework", "-F", help="Target framework (default: file's).")
+    ] = None,
+    fmt: Annotated[
+        str | None, typer.Option("--format", "-f", help="Format (default: from the extension).")
+    ] = None,
+    actor: Actor = None,
+    note: Note = None,
+) -> None:
+    """Import a framework file in one transaction (all or nothing)."""
+    with user_errors(), open_kb(kb) as store:
+        doc = formats.read_document(file, fmt)
+        name = framework or (doc.name if doc.name != "default" else file.stem)
+        txid = store.import_document(doc, name, actor=actor, note=note or f"import {file}")
+        out.print(
+            f"imported {len(doc.arguments)} arguments and {len(doc.relations)} relations "
+            f"into [bold]{name}[/] (revision {txid})"
+        )
+
+
+@app.command("export")
+def export(
+    kb: KbUrl = None,
+    framework: FrameworkName = "default",
+    fmt: Annotated[str, typer.Option("--format", "-f", help="Output format.")] = "json",
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="File (else stdout).")
+    ] = None,
+    revision: Annotated[int | None, typer.Option(help="Export the state at this revision.")] = None,
+) -> None:
+    """Write a framework in any supported format."""
+    with user_errors(), open_kb(kb) as store:
+        text = formats.write(store.export_document(framework, revision), fmt)
+        if output is None:
+            typer.echo(text, nl=not text.endswith("\n"))
+        else:
+            output.write_text(text, encoding="utf-8")
+            err.print(f"wrote {output}")
+
+
+@add_app.command("argument")
+def add_argument(
+    name: str,
+    kb: KbUrl = None,
+    framework: FrameworkName = "default",
+    label: Annotated[str | None, typer.Option(help="Readable label.")] = None,
+    premise: Annotated[
+        list[str] | None, typer.Option(help="A premise / precondition item (repeatable).")
+    ] = None,
+    conclusion: Annotated[str | None, typer.Option(help="Conclusion / postcondition.")] = None,
+    weight: Annotated[float | None, typer.Option(help="Argument weight.")] = None,
+    kind: Annotated[str | None, typer.Option(help="Free-form kind, e.g. hypothesis.")] = None,
+    source: Annotated[str, typer.Option(help="learner|perception|expert|import.")] = "expert",
+    actor: Actor = None,
+    note: Note = None,
+    expected_revision: Revision = None,
+) -> None:
+    """Add an argument (the framework is created on first use)."""
+    with user_errors(), open_kb(kb) as store:
+        txid = store.add_argument(
+            framework, name, label=label, premises=tuple(premise or ()), conclusion=conclusion,
+            weight=weight, kind=kind, source=source, actor=actor, note=note,
+            expected_revision=expected_revision,
+        )  # fmt: skip
+        out.print(f"added argument {name!r} to {framework} (revision {txid})")
+
+
+def _add_relation(kind: str, src: str, dst: str, kb, framework, weight, actor, note, rev) -> None:
+    with user_errors(), open_kb(kb) as store:
+        txid = store.add_relation(
+            framework, kind, src, dst, weight=weight, actor=actor, note=note,
+            expected_revision=rev,
+        )  # fmt: skip
+        out.print(f"added {kind} {src!r} -> {dst!r} to {framework} (revision {txid})")
+
+
+@add_app.command("attack")
+def add_attack(
+    src: str,
+    dst: str,
+    kb: KbUrl = None,
+    framework: FrameworkName = "default",
+    weight: Annotated[float | None, typer.Option(help="Attack weight.")] = None,
+    actor: Actor = None,
+    note: Note = None,
+    expected_revision: Revision = None,
+) -> None:
+    """Add an attack SRC -> DST between existing arguments."""
+    _add_relation("attack", src, dst, kb, framework, weight, actor, note, expected_revision)
+
+
+@add_app.command("support")
+def add_support(
+    src: str,
+    dst: str,
+    kb: KbUrl = None,
+    framework: FrameworkName = "default",
+    weight: Annotated[float | None, typer.Option(help="Support weight.")] = None,
+    actor: Actor = None,
+    note: Note = None,
+    expected_revision: Revision = None,
+) -> None:
+    """Add a support SRC -> DST between existing arguments."""
+    _add_relation("support", src, dst, kb, framework, weight, actor, note, expected_revision)
+
+
+@retract_app.command("argument")
+def retract_argument(
+    name: str,
+    kb: KbUrl = None,
+    framework: FrameworkName = "default",
+    actor: Actor = None,
+    note: Note = None,
+    expected_revision: Revision = None,
+) -> None:
+    """Retract an argument and every relation touching it (soft delete)."""
+    with user_errors(), open_kb(kb) as store:
+        txid = store.retract_argument(
+            framework, name, actor=actor, note=note, expected_revision=expected_revision
+        )
+        out.print(f"retracted argument {name!r} from {framework} (revision {txid})")
+
+
+def _retract_relation(kind: str, src: str, dst: str, kb, framework, actor, note, rev) -> None:
+    with user_errors(), open_kb(kb) as store:
+        txid = store.retract_relation(
+            framework, kind, src, dst, actor=actor, note=note, expected_revision=rev
+        )
+        out.print(f"retracted {kind} {src!r} -> {dst!r} from {framework} (revision {txid})")
+
+
+@retract_app.command("attack")
+def retract_attack(
+    src: str,
+    dst: str,
+    kb: KbUrl = None,
+    framework: FrameworkName = "default",
+    actor: Actor = None,
+    note: Note = None,
+    expected_revision: Revision = None,
+) -> None:
+    """Retract the attack SRC -> DST."""
+    _retract_relation("attack", src, dst, kb, framework, actor, note, expected_revision)
+
+
+@retract_app.command("support")
+def retract_support(
+    src: str,
+    dst: str,
+    kb: KbUrl = None,
+    framework: FrameworkName = "default",
+    actor: Actor = None,
+    note: Note = None,
+    expected_revision: Revision = None,
+) -> None:
+    """Retract the support SRC -> DST."""
+    _retract_relation("support", src, dst, kb, framework, actor, note, expected_revision)
+
+
+@app.command("list")
+def list_(
+    kb: KbUrl = None,
+    framework: Annotated[
+        str | None, typer.Option("--framework", "-F", help="List this framework's contents.")
+    ] = None,
+    as_json: JsonFlag = False,
+) -> None:
+    """List frameworks, or one framework's arguments and relations."""
+    with user_errors(), open_kb(kb) as store:
+        if framework is None:
+            rows = store.frameworks()
+            if as_json:
+                typer.echo(json.dumps(rows, indent=2))
+                return
+            table = Table("framework", "revision", "arguments", "relations", title=store.url)
+            for row in rows:
+                table.add_row(
+                    row["name"], *(str(row[k]) for k in ("revision", "arguments", "relations"))
+                )
+            out.print(table)
+            return
+        args, rels = store.arguments(framework), store.relations(framework)
+        if as_json:
+            typer.echo(
+                json.dumps(
+                    {
+                        "framework": framework,
+                        "revision": store.revision(framework),
+                        "arguments": [asdict(a) for a in args],
+                        "relations": [asdict(r) for r in rels],
+                    },
+                    indent=2,
+                )
+            )
+            return
+        table = Table("argument", "label", "premises → conclusion", "weight", "source",
+                      title=f"{framework} — arguments")  # fmt: skip
+        for a in args:
+            rule = f"{', '.join(a.premises)} → {a.conclusion}" if a.conclusion else ""
+            table.add_row(a.name, a.label or "", rule, _num(a.weight), a.source)
+        out.print(table)
+        rtable = Table(
+            "kind", "from", "to", "weight", "provenance", title=f"{framework} — relations"
+        )
+        for r in rels:
+            rtable.add_row(r.kind, r.src, r.dst, _num(r.weight), r.provenance)
+        out.print(rtable)
+
+
+def _num(x: float | None) -> str:
+    return "" if x is None else f"{x:g}"
+
+
+@app.command("history")
+def history(
+    kb: KbUrl = None,
+    framework: Annotated[
+        str | None, typer.Option("--framework", "-F", help="Only this one.")
+    ] = None,
+    limit: Annotated[int | None, typer.Option(help="Only the last N changes.")] = None,
+    as_json: JsonFlag = False,
+) -> None:
+    """Show the change log: who changed what, when."""
+    with user_errors(), open_kb(kb) as store:
+        entries = store.history(framework, limit)
+        if as_json:
+            typer.echo(json.dumps([asdict(e) for e in entries], indent=2))
+            return
+        table = Table("seq", "tx", "time", "actor", "op", "framework", "detail", title="history")
+        for e in entries:
+            detail = e.after if e.after is not None else e.before
+            table.add_row(str(e.seq), str(e.txid), e.time[:19], e.actor, e.op, e.framework or "",
+                          _brief(detail))  # fmt: skip
+        out.print(table)
+
+
+def _brief(detail: object) -> str:
+    if not isinstance(detail, dict):
+        return "" if detail is None else str(detail)
+    keys = ("name", "src", "dst", "arguments", "relations", "undoes", "txid", "subject")
+    return ", ".join(f"{k}={detail[k]}" for k in keys if detail.get(k) is not None)
+
+
+@app.command("undo")
+def undo(
+    txid: Annotated[int, typer.Argument(help="Transaction (revision) to undo.")],
+    kb: KbUrl = None,
+    actor: Actor = None,
+    note: Note = None,
+) -> None:
+    """Undo a transaction by applying its inverse (itself a new, undoable transaction)."""
+    with user_errors(), open_kb(kb) as store:
+        new = store.undo(txid, actor=actor, note=note)
+        out.print(f"undid transaction {txid} (revision {new})")

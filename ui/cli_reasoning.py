@@ -1,0 +1,120 @@
+"""``seewhy solve``, ``seewhy why`` and ``seewhy regress``: the reasoning commands.
+
+``register(app)`` adds them to the top-level ``seewhy`` app.  ``solve`` is the
+ICCMA'23 interface of :mod:`ui.iccma` (also installed as ``seewhy-iccma``);
+``why`` renders :func:`reasoning.explain.explain`; ``regress`` runs a suite of
+:mod:`ui.regress`.  Bad input is one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.panel import Panel
+from rich.table import Table
+from rich.text import Text
+
+from kb.formats import read_framework
+from reasoning import AF
+from reasoning.explain import MODES, ExplanationError, explain
+from ui.iccma import ENGINES, BadInput, EngineOption, bad_input, check_choice, solve
+from ui.regress import Report, SuiteError, kb_snapshot, run_suite
+
+out = Console()
+
+
+def why(
+    argument: Annotated[str, typer.Argument(help="The argument to explain.")],
+    semantics: Annotated[str, typer.Option("--semantics", "-s", help="GR, CO, PR or ST.")] = "GR",
+    mode: Annotated[str, typer.Option(help="credulous or skeptical.")] = "credulous",
+    file: Annotated[Path | None, typer.Option("-f", "--file", help="Framework file.")] = None,
+    fmt: Annotated[
+        str | None, typer.Option("-fo", "--format", help="File format (default: detected).")
+    ] = None,
+    framework: Annotated[
+        str | None, typer.Option("--framework", "-F", help="Framework name in the KB.")
+    ] = None,
+    kb: Annotated[
+        str | None,
+        typer.Option("--kb", envvar="SEEWHY_KB", help="KB URL (default sqlite:///seewhy.db)."),
+    ] = None,
+    revision: Annotated[
+        int | None, typer.Option("--revision", help="KB revision (default: the latest).")
+    ] = None,
+    engine: EngineOption = "native",
+    as_json: Annotated[bool, typer.Option("--json", help="Print the explanation as JSON.")] = False,
+) -> None:
+    """Explain why ARG is (not) accepted, with a certificate a verifier can check."""
+    with bad_input("seewhy why"):
+        check_choice(mode, tuple(sorted(MODES)), "mode")
+        check_choice(engine, ENGINES, "engine")
+        fw = _framework(file, fmt, framework, kb, revision)
+        try:
+            explanation = explain(fw, argument, semantics.upper(), mode, engine=engine)
+        except ExplanationError as exc:
+            raise BadInput(f"no explanation: {exc}") from None
+    if as_json:
+        typer.echo(explanation.to_json())
+        return
+    style = "green" if explanation.accepted else "red"
+    title = Text(f"why {argument} ({explanation.semantics}, {mode})", style=style)
+    out.print(Panel(Text(explanation.to_text()), title=title, expand=False))
+
+
+def _framework(
+    file: Path | None, fmt: str | None, name: str | None, url: str | None, revision: int | None
+) -> AF:
+    """The framework named on the command line: a file (``-f``) or a KB framework."""
+    if (file is None) == (name is None):
+        raise BadInput("give either -f FILE or --framework NAME (with --kb URL)")
+    if file is not None:
+        return read_framework(file, fmt)
+    return kb_snapshot(url, name, revision)
+
+
+def regress(
+    suite: Annotated[Path, typer.Argument(help="The suite (TOML), see ui/regress.py.")],
+    engine: Annotated[
+        str | None, typer.Option(help="Override the suite's engine: native, asp or both.")
+    ] = None,
+    json_file: Annotated[
+        Path | None, typer.Option("--json", help="Also write the results to this JSON file.")
+    ] = None,
+) -> None:
+    """Check a regression suite; exit 1 if any fact fails, 2 if the suite is malformed."""
+    with bad_input("seewhy regress"):
+        if engine is not None:
+            check_choice(engine, ENGINES, "engine")
+        try:
+            report = run_suite(suite, engine)
+        except SuiteError as exc:
+            raise BadInput(str(exc)) from None
+    out.print(_table(report))
+    if json_file is not None:
+        json_file.write_text(json.dumps(report.to_dict(), indent=2) + "\n", encoding="utf-8")
+    if report.failed:
+        raise typer.Exit(1)
+
+
+def _table(report: Report) -> Table:
+    passed = len(report.outcomes) - report.failed
+    table = Table(
+        title=f"{report.suite} ({report.engine}): {passed} passed, {report.failed} failed"
+    )
+    for column in ("framework", "fact", "result", "observed"):
+        table.add_column(column)
+    for o in report.outcomes:
+        result = Text("PASS", style="green") if o.passed else Text("FAIL", style="bold red")
+        table.add_row(Text(o.framework), Text(o.fact), result, Text(o.observed))
+    return table
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``solve``, ``why`` and ``regress`` to the ``seewhy`` app."""
+    app.command("solve")(solve)
+    app.command("why")(why)
+    app.command("regress")(regress)
