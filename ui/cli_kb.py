@@ -133,43 +133,48 @@ def add_argument(
         out.print(f"added argument {name!r} to {framework} (revision {txid})")
 
 
-def _add_relation(kind: str, src: str, dst: str, kb, framework, weight, actor, note, rev) -> None:
-    with user_errors(), open_kb(kb) as store:
-        txid = store.add_relation(
-            framework, kind, src, dst, weight=weight, actor=actor, note=note,
-            expected_revision=rev,
-        )  # fmt: skip
-        out.print(f"added {kind} {src!r} -> {dst!r} to {framework} (revision {txid})")
+def _register_relation_commands(kind: str) -> None:
+    """``seewhy kb add KIND`` and ``seewhy kb retract KIND`` for one relation kind."""
+
+    def add(
+        src: str,
+        dst: str,
+        kb: KbUrl = None,
+        framework: FrameworkName = "default",
+        weight: Annotated[float | None, typer.Option(help="Relation weight.")] = None,
+        actor: Actor = None,
+        note: Note = None,
+        expected_revision: Revision = None,
+    ) -> None:
+        with user_errors(), open_kb(kb) as store:
+            txid = store.add_relation(
+                framework, kind, src, dst, weight=weight, actor=actor, note=note,
+                expected_revision=expected_revision,
+            )  # fmt: skip
+            out.print(f"added {kind} {src!r} -> {dst!r} to {framework} (revision {txid})")
+
+    def retract(
+        src: str,
+        dst: str,
+        kb: KbUrl = None,
+        framework: FrameworkName = "default",
+        actor: Actor = None,
+        note: Note = None,
+        expected_revision: Revision = None,
+    ) -> None:
+        with user_errors(), open_kb(kb) as store:
+            txid = store.retract_relation(
+                framework, kind, src, dst, actor=actor, note=note,
+                expected_revision=expected_revision,
+            )  # fmt: skip
+            out.print(f"retracted {kind} {src!r} -> {dst!r} from {framework} (revision {txid})")
+
+    add_app.command(kind, help=f"Add the {kind} SRC -> DST between existing arguments.")(add)
+    retract_app.command(kind, help=f"Retract the {kind} SRC -> DST.")(retract)
 
 
-@add_app.command("attack")
-def add_attack(
-    src: str,
-    dst: str,
-    kb: KbUrl = None,
-    framework: FrameworkName = "default",
-    weight: Annotated[float | None, typer.Option(help="Attack weight.")] = None,
-    actor: Actor = None,
-    note: Note = None,
-    expected_revision: Revision = None,
-) -> None:
-    """Add an attack SRC -> DST between existing arguments."""
-    _add_relation("attack", src, dst, kb, framework, weight, actor, note, expected_revision)
-
-
-@add_app.command("support")
-def add_support(
-    src: str,
-    dst: str,
-    kb: KbUrl = None,
-    framework: FrameworkName = "default",
-    weight: Annotated[float | None, typer.Option(help="Support weight.")] = None,
-    actor: Actor = None,
-    note: Note = None,
-    expected_revision: Revision = None,
-) -> None:
-    """Add a support SRC -> DST between existing arguments."""
-    _add_relation("support", src, dst, kb, framework, weight, actor, note, expected_revision)
+for _kind in ("attack", "support"):
+    _register_relation_commands(_kind)
 
 
 @retract_app.command("argument")
@@ -187,42 +192,6 @@ def retract_argument(
             framework, name, actor=actor, note=note, expected_revision=expected_revision
         )
         out.print(f"retracted argument {name!r} from {framework} (revision {txid})")
-
-
-def _retract_relation(kind: str, src: str, dst: str, kb, framework, actor, note, rev) -> None:
-    with user_errors(), open_kb(kb) as store:
-        txid = store.retract_relation(
-            framework, kind, src, dst, actor=actor, note=note, expected_revision=rev
-        )
-        out.print(f"retracted {kind} {src!r} -> {dst!r} from {framework} (revision {txid})")
-
-
-@retract_app.command("attack")
-def retract_attack(
-    src: str,
-    dst: str,
-    kb: KbUrl = None,
-    framework: FrameworkName = "default",
-    actor: Actor = None,
-    note: Note = None,
-    expected_revision: Revision = None,
-) -> None:
-    """Retract the attack SRC -> DST."""
-    _retract_relation("attack", src, dst, kb, framework, actor, note, expected_revision)
-
-
-@retract_app.command("support")
-def retract_support(
-    src: str,
-    dst: str,
-    kb: KbUrl = None,
-    framework: FrameworkName = "default",
-    actor: Actor = None,
-    note: Note = None,
-    expected_revision: Revision = None,
-) -> None:
-    """Retract the support SRC -> DST."""
-    _retract_relation("support", src, dst, kb, framework, actor, note, expected_revision)
 
 
 @app.command("list")

@@ -1,0 +1,93 @@
+"""``seewhy kb …`` and ``seewhy demo`` against a real SQLite KB."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from kb import formats
+from kb.store import KnowledgeBase
+from ui.cli import app
+
+runner = CliRunner()
+FIG21 = "arg(a). arg(b). arg(c). arg(d). arg(e).\natt(a,b). att(b,a). att(c,d). att(c,e).\n"
+
+
+def kb_cmd(url: str, *args: str):
+    return runner.invoke(app, ["kb", *args, "--kb", url])
+
+
+def test_edit_list_history_undo_round_trip(kb_url, tmp_path):
+    src = tmp_path / "fig21.apx"
+    src.write_text(FIG21)
+    assert kb_cmd(kb_url, "import", str(src), "-F", "f").exit_code == 0
+    assert kb_cmd(kb_url, "add", "argument", "x", "-F", "f", "--actor", "alice").exit_code == 0
+    added = kb_cmd(kb_url, "add", "attack", "x", "c", "-F", "f", "--note", "doubt")
+    assert added.exit_code == 0, added.output
+    listing = json.loads(kb_cmd(kb_url, "list", "-F", "f", "--json").stdout)
+    assert {r["src"] for r in listing["relations"] if r["dst"] == "c"} == {"x"}
+    history = json.loads(kb_cmd(kb_url, "history", "-F", "f", "--json").stdout)
+    assert [h["op"] for h in history][-2:] == ["add_argument", "add_attack"]
+    assert history[-2]["actor"] == "alice"
+    assert kb_cmd(kb_url, "undo", str(history[-1]["txid"])).exit_code == 0
+    assert ("x", "c") not in KnowledgeBase(kb_url).snapshot("f").attacks
+    assert kb_cmd(kb_url, "retract", "argument", "x", "-F", "f").exit_code == 0
+    out = tmp_path / "f.graphml"
+    assert kb_cmd(kb_url, "export", "-F", "f", "--format", "graphml", "-o", str(out)).exit_code == 0
+    assert formats.read_framework(out) == formats.read_framework(src)
+
+
+@pytest.mark.parametrize(
+    ("name", "text", "where"),
+    [
+        ("bad.af", "p af 2\n1 2\n1 3\n", "bad.af:3:"),
+        ("bad.apx", "arg(a).\natt(a,b).\n", "bad.apx:2:"),
+        ("bad.json", '{"format": "seewhy", "version": 1, "arguments": [', "bad.json:1:"),
+    ],
+)
+def test_malformed_import_exits_2_with_file_line_and_writes_nothing(
+    kb_url, tmp_path, name, text, where
+):
+    kb_cmd(kb_url, "init")
+    path = tmp_path / name
+    path.write_text(text)
+    before = KnowledgeBase(kb_url).transactions()
+    result = kb_cmd(kb_url, "import", str(path), "-F", "f")
+    assert result.exit_code == 2
+    assert where in result.stderr.replace("\n", "")
+    assert KnowledgeBase(kb_url).transactions() == before
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("add", "attack", "a", "nope", "-F", "f"),
+        ("add", "argument", "a", "-F", "f"),
+        ("retract", "support", "a", "b", "-F", "f"),
+        ("undo", "999"),
+        ("export", "-F", "missing"),
+        ("add", "argument", "z", "-F", "f", "--expected-revision", "1"),
+    ],
+)
+def test_refused_edits_exit_2_and_change_nothing(kb_url, tmp_path, args):
+    src = tmp_path / "fig21.apx"
+    src.write_text(FIG21)
+    kb_cmd(kb_url, "import", str(src), "-F", "f")
+    kb_cmd(kb_url, "add", "argument", "y", "-F", "f")  # moves past revision 1
+    before = KnowledgeBase(kb_url).export_document("f")
+    result = kb_cmd(kb_url, *args)
+    assert result.exit_code == 2
+    assert "error:" in result.stderr
+    assert KnowledgeBase(kb_url).export_document("f") == before
+
+
+def test_demo_runs_twice_on_the_same_kb(kb_url, tmp_path):
+    for _ in range(2):
+        result = runner.invoke(app, ["demo", "--kb", kb_url, "--out", str(tmp_path / "out")])
+        assert result.exit_code == 0, result.output
+    store = KnowledgeBase(kb_url)
+    assert [f["name"] for f in store.frameworks()] == ["thesis-fig2.1", "thesis-fig2.3"]
+    exported = formats.read_framework(tmp_path / "out" / "thesis-fig2.3.json")
+    assert exported == store.snapshot("thesis-fig2.3")
