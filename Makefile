@@ -8,8 +8,8 @@ KB     ?= sqlite:///seewhy.db
 
 .PHONY: setup demo test lint bench clean
 
-$(STAMP): pyproject.toml scripts/system-deps.sh
-	bash scripts/system-deps.sh
+$(STAMP): pyproject.toml scripts/debian-deps.sh
+	bash scripts/debian-deps.sh libusb-1.0-0 libgomp1
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q -e '.[test,postgres,bench]'
 	touch $(STAMP)
@@ -23,6 +23,7 @@ lint: setup
 	$(BIN)/ruff check .
 
 test: setup lint
+	bash scripts/debian-deps.sh chromium postgresql
 	$(BIN)/seewhy regress tests/regress/example.toml
 	$(BIN)/pytest
 

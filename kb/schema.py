@@ -7,10 +7,21 @@ the transaction that retracted it (``retracted_tx``).  A row is *live* while
 ``retracted_tx``; bringing a retracted row back (undo of a retraction) inserts
 a fresh copy.  So the state at any revision R is exactly the rows with
 ``created_tx <= R`` and (``retracted_tx`` NULL or ``> R``), and undo is the
-inverse of a transaction's row effects.  Relations name their endpoints by
-argument *name*, so a restored argument copy keeps its relations valid.
+inverse of a transaction's row effects.
 
-Revisions are transaction ids: a global, strictly increasing counter.
+**Argument keys** (schema version 2).  Every argument name of a framework has
+one integer ``arg_key`` for ever: the first row made for the name takes the
+framework's ``next_key``, and every later row of the same name (a copy
+restored by undo, or the name added again after a retraction) carries the same
+key.  Relations name their endpoints by these keys (``src_key``, ``dst_key``),
+so a restored argument copy keeps its relations valid, exactly as naming them
+by argument name did in version 1, while the relation table and its indexes
+hold integers (bulk import and snapshots of million-argument frameworks stay
+fast).  Within a framework name ↔ key is a bijection; with the unique index on
+live ``(framework_id, arg_key)`` it makes live names unique.
+
+Revisions are transaction ids: a global, strictly increasing counter, handed
+out in commit order (one writer at a time, :mod:`kb.engine`).
 """
 
 from __future__ import annotations
@@ -41,7 +52,7 @@ transactions = Table(
     "transactions",
     metadata,
     Column("txid", Integer, primary_key=True, autoincrement=True),
-    Column("actor", String(200), nullable=False),
+    Column("actor", Text, nullable=False),
     Column("source", String(20), nullable=False),
     Column("time", String(40), nullable=False),
     Column("note", Text),
@@ -52,9 +63,10 @@ frameworks = Table(
     "frameworks",
     metadata,
     Column("id", Integer, primary_key=True, autoincrement=True),
-    Column("name", String(400), nullable=False),
+    Column("name", Text, nullable=False),
     Column("created_tx", Integer, ForeignKey("transactions.txid"), nullable=False),
     Column("revision", Integer, nullable=False),
+    Column("next_key", Integer, nullable=False, server_default="1"),
     UniqueConstraint("name", name="uq_framework_name"),
 )
 
@@ -63,21 +75,23 @@ arguments = Table(
     metadata,
     Column("id", Integer, primary_key=True, autoincrement=True),
     Column("framework_id", Integer, ForeignKey("frameworks.id"), nullable=False),
+    Column("arg_key", Integer, nullable=False),
     Column("name", Text, nullable=False),
     Column("label", Text),
     Column("premises", Text),  # JSON list of premise / precondition items
     Column("conclusion", Text),
     Column("weight", Float),
-    Column("kind", String(100)),
+    Column("kind", Text),
     Column("source", String(20), nullable=False),
-    Column("actor", String(200)),
+    Column("actor", Text),
     Column("created_tx", Integer, nullable=False),
     Column("retracted_tx", Integer),
 )
+Index("ix_arguments_name", arguments.c.framework_id, arguments.c.name)
 Index(
     "uq_live_argument",
     arguments.c.framework_id,
-    arguments.c.name,
+    arguments.c.arg_key,
     unique=True,
     sqlite_where=arguments.c.retracted_tx.is_(None),
     postgresql_where=arguments.c.retracted_tx.is_(None),
@@ -91,11 +105,11 @@ relations = Table(
     Column("id", Integer, primary_key=True, autoincrement=True),
     Column("framework_id", Integer, ForeignKey("frameworks.id"), nullable=False),
     Column("kind", String(10), nullable=False),  # attack | support
-    Column("src", Text, nullable=False),
-    Column("dst", Text, nullable=False),
+    Column("src_key", Integer, nullable=False),
+    Column("dst_key", Integer, nullable=False),
     Column("weight", Float),
     Column("provenance", String(20), nullable=False),
-    Column("actor", String(200)),
+    Column("actor", Text),
     Column("created_tx", Integer, nullable=False),
     Column("retracted_tx", Integer),
 )
@@ -103,9 +117,16 @@ Index(
     "uq_live_relation",
     relations.c.framework_id,
     relations.c.kind,
-    relations.c.src,
-    relations.c.dst,
+    relations.c.src_key,
+    relations.c.dst_key,
     unique=True,
+    sqlite_where=relations.c.retracted_tx.is_(None),
+    postgresql_where=relations.c.retracted_tx.is_(None),
+)
+Index(
+    "ix_live_relation_dst",
+    relations.c.framework_id,
+    relations.c.dst_key,
     sqlite_where=relations.c.retracted_tx.is_(None),
     postgresql_where=relations.c.retracted_tx.is_(None),
 )
@@ -122,7 +143,7 @@ facts = Table(
     Column("object", Text, nullable=False),
     Column("confidence", Float),
     Column("provenance", String(20), nullable=False),
-    Column("actor", String(200)),
+    Column("actor", Text),
     Column("created_tx", Integer, nullable=False),
     Column("retracted_tx", Integer),
 )
@@ -134,10 +155,10 @@ changes = Table(
     Column("seq", Integer, primary_key=True, autoincrement=True),
     Column("txid", Integer, ForeignKey("transactions.txid"), nullable=False),
     Column("op", String(40), nullable=False),
-    Column("framework", String(400)),
+    Column("framework", Text),
     Column("before", Text),  # JSON
     Column("after", Text),  # JSON
-    Column("actor", String(200), nullable=False),
+    Column("actor", Text, nullable=False),
     Column("time", String(40), nullable=False),
 )
 Index("ix_changes_txid", changes.c.txid)

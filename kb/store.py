@@ -7,7 +7,9 @@ written to the append-only change log with its actor, time and source.
 A refused change (integrity, duplicate, stale revision, bad import) raises a
 :class:`~kb.errors.KBError` and rolls the whole transaction back.
 
-Row lifecycle and undo: see :mod:`kb.schema`.
+Row lifecycle, argument keys and undo: see :mod:`kb.schema`.  The same code
+runs on SQLite and PostgreSQL (:mod:`kb.engine`); only the bulk row writer
+differs (``executemany`` on SQLite, ``COPY … FROM STDIN`` on PostgreSQL).
 """
 
 from __future__ import annotations
@@ -19,10 +21,11 @@ from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import UTC, datetime
+from itertools import chain, repeat
 from typing import Any
 
 import numpy as np
-from sqlalchemy import Connection, and_, func, or_, select, update
+from sqlalchemy import Connection, and_, exists, func, insert, literal, or_, select, update
 
 from kb import schema as s
 from kb.engine import make_engine, read_connection, resolve_url, with_retry, write_connection
@@ -37,8 +40,14 @@ from kb.formats.document import (
 from kb.migrations import migrate
 from reasoning.framework import AF, BAF
 
-ARGUMENT_FIELDS = ("name", "label", "conclusion", "weight", "kind", "source", "actor")
 SUMMARY_LIMIT = 100  # names listed in one summarised change-log entry
+ARG_COLUMNS = (
+    "framework_id", "arg_key", "name", "label", "premises", "conclusion", "weight", "kind",
+    "source", "actor", "created_tx",
+)  # fmt: skip
+REL_COLUMNS = (
+    "framework_id", "kind", "src_key", "dst_key", "weight", "provenance", "actor", "created_tx",
+)  # fmt: skip
 
 
 def default_actor() -> str:
@@ -79,7 +88,7 @@ class TransactionInfo:
     undoes: int | None
 
 
-def _live_at(table, revision: int | None):
+def _live_at(table: Any, revision: int | None) -> Any:
     """Rows of ``table`` that exist at ``revision`` (now when None)."""
     if revision is None:
         return table.c.retracted_tx.is_(None)
@@ -102,8 +111,19 @@ def _argument_record(row: Any) -> ArgumentRecord:
     )
 
 
-def _relation_record(row: Any) -> RelationRecord:
-    return RelationRecord(row.kind, row.src, row.dst, row.weight, row.provenance)
+def _premises(premises: Sequence[str]) -> str | None:
+    """The stored form of an argument's premises: a JSON list, NULL when there are none."""
+    return json.dumps(list(premises)) if premises else None
+
+
+def _check_source(source: str) -> None:
+    if source not in SOURCES:
+        raise IntegrityError(f"source must be one of {', '.join(SOURCES)}, not {source!r}")
+
+
+def _check_name(name: object, what: str = "argument name") -> None:
+    if not isinstance(name, str) or not name.strip():
+        raise IntegrityError(f"{what} must be a non-empty string")
 
 
 class Transaction:
@@ -112,6 +132,7 @@ class Transaction:
     def __init__(self, conn: Connection, txid: int, actor: str, source: str) -> None:
         self.conn, self.txid, self.actor, self.source = conn, txid, actor, source
         self._touched: dict[int, str] = {}
+        self._next_key: dict[int, int] = {}  # framework id -> next free argument key
 
     # -- frameworks --------------------------------------------------------------
     def _framework_row(self, name: str) -> Any:
@@ -127,8 +148,7 @@ class Transaction:
             return row.id
         if not create:
             raise NotFoundError(f"no framework named {name!r}")
-        if not name or not name.strip():
-            raise IntegrityError("framework name must not be empty")
+        _check_name(name, "framework name")
         fid = self.conn.execute(
             s.frameworks.insert().values(name=name, created_tx=self.txid, revision=self.txid)
         ).inserted_primary_key[0]
@@ -169,14 +189,36 @@ class Transaction:
             )
         )
 
+    # -- argument keys -----------------------------------------------------------
+    def _allocate_keys(self, fid: int, count: int) -> int:
+        """Reserve ``count`` fresh argument keys of framework ``fid``; returns the first."""
+        if fid not in self._next_key:
+            self._next_key[fid] = self.conn.execute(
+                select(s.frameworks.c.next_key).where(s.frameworks.c.id == fid)
+            ).scalar_one()
+        first = self._next_key[fid]
+        self._next_key[fid] = first + count
+        return first
+
+    def _key_of(self, fid: int, name: str) -> int:
+        """The key of ``name`` in framework ``fid``: the one it had before, else a fresh one."""
+        a = s.arguments
+        key = self.conn.execute(
+            select(a.c.arg_key).where(a.c.framework_id == fid, a.c.name == name).limit(1)
+        ).scalar_one_or_none()
+        return self._allocate_keys(fid, 1) if key is None else key
+
+    def _name_of(self, fid: int, key: int) -> str:
+        a = s.arguments
+        return self.conn.execute(
+            select(a.c.name).where(a.c.framework_id == fid, a.c.arg_key == key).limit(1)
+        ).scalar_one()
+
     # -- arguments ---------------------------------------------------------------
     def _live_argument(self, fid: int, name: str) -> Any:
+        a = s.arguments
         return self.conn.execute(
-            select(s.arguments).where(
-                s.arguments.c.framework_id == fid,
-                s.arguments.c.name == name,
-                s.arguments.c.retracted_tx.is_(None),
-            )
+            select(a).where(a.c.framework_id == fid, a.c.name == name, a.c.retracted_tx.is_(None))
         ).one_or_none()
 
     def add_argument(
@@ -195,15 +237,14 @@ class Transaction:
         """Add a live argument ``name`` to ``framework`` (created on first use)."""
         source = source or self.source
         _check_source(source)
-        if not isinstance(name, str) or not name.strip():
-            raise IntegrityError("argument name must be a non-empty string")
+        _check_name(name)
         fid = self.framework_id(framework, create=create_framework)
         if self._live_argument(fid, name) is not None:
             raise DuplicateError(f"argument {name!r} already exists in framework {framework!r}")
         values = {
             "name": name,
             "label": label,
-            "premises": json.dumps(list(premises)) if premises else None,
+            "premises": _premises(premises),
             "conclusion": conclusion,
             "weight": weight,
             "kind": kind,
@@ -211,7 +252,9 @@ class Transaction:
             "actor": self.actor,
         }
         self.conn.execute(
-            s.arguments.insert().values(framework_id=fid, created_tx=self.txid, **values)
+            s.arguments.insert().values(
+                framework_id=fid, arg_key=self._key_of(fid, name), created_tx=self.txid, **values
+            )
         )
         self._log("add_argument", framework, None, values)
 
@@ -221,7 +264,7 @@ class Transaction:
         row = self._live_argument(fid, name)
         if row is None:
             raise NotFoundError(f"no live argument {name!r} in framework {framework!r}")
-        for rel in self._live_relations_touching(fid, name):
+        for rel in self._live_relations_touching(fid, row.arg_key):
             self._retract_relation_row(framework, rel)
         self.conn.execute(
             update(s.arguments).where(s.arguments.c.id == row.id).values(retracted_tx=self.txid)
@@ -229,27 +272,39 @@ class Transaction:
         self._log("retract_argument", framework, _argument_record(row).__dict__, None)
 
     # -- relations ---------------------------------------------------------------
-    def _live_relations_touching(self, fid: int, name: str) -> list[Any]:
+    def _live_relations_touching(self, fid: int, key: int) -> list[Any]:
         r = s.relations
-        return self.conn.execute(
-            select(r).where(
-                r.c.framework_id == fid,
-                r.c.retracted_tx.is_(None),
-                or_(r.c.src == name, r.c.dst == name),
-            )
-        ).all()
+        live = (r.c.framework_id == fid, r.c.retracted_tx.is_(None))
+        rows = {
+            row.id: row
+            for end in (r.c.src_key, r.c.dst_key)
+            for row in self.conn.execute(select(r).where(*live, end == key))
+        }
+        return [rows[i] for i in sorted(rows)]
 
-    def _live_relation(self, fid: int, kind: str, src: str, dst: str) -> Any:
+    def _live_relation(self, fid: int, kind: str, src_key: int, dst_key: int) -> Any:
         r = s.relations
         return self.conn.execute(
             select(r).where(
                 r.c.framework_id == fid,
                 r.c.kind == kind,
-                r.c.src == src,
-                r.c.dst == dst,
+                r.c.src_key == src_key,
+                r.c.dst_key == dst_key,
                 r.c.retracted_tx.is_(None),
             )
         ).one_or_none()
+
+    def _live_keys(self, framework: str, fid: int, kind: str, src: str, dst: str) -> list[int]:
+        keys = []
+        for end in (src, dst):
+            row = self._live_argument(fid, end)
+            if row is None:
+                raise IntegrityError(
+                    f"{kind} {src!r} -> {dst!r}: no live argument {end!r} "
+                    f"in framework {framework!r}"
+                )
+            keys.append(row.arg_key)
+        return keys
 
     def add_relation(
         self,
@@ -267,26 +322,31 @@ class Transaction:
         if kind not in RELATION_KINDS:
             raise IntegrityError(f"relation kind must be attack or support, not {kind!r}")
         fid = self.framework_id(framework)
-        for end in (src, dst):
-            if self._live_argument(fid, end) is None:
-                raise IntegrityError(
-                    f"{kind} {src!r} -> {dst!r}: no live argument {end!r} "
-                    f"in framework {framework!r}"
-                )
-        if self._live_relation(fid, kind, src, dst) is not None:
+        src_key, dst_key = self._live_keys(framework, fid, kind, src, dst)
+        if self._live_relation(fid, kind, src_key, dst_key) is not None:
             raise DuplicateError(f"{kind} {src!r} -> {dst!r} already exists in {framework!r}")
-        values = {"kind": kind, "src": src, "dst": dst, "weight": weight, "provenance": provenance}
         self.conn.execute(
             s.relations.insert().values(
-                framework_id=fid, actor=self.actor, created_tx=self.txid, **values
+                framework_id=fid,
+                kind=kind,
+                src_key=src_key,
+                dst_key=dst_key,
+                weight=weight,
+                provenance=provenance,
+                actor=self.actor,
+                created_tx=self.txid,
             )
         )
+        values = {"kind": kind, "src": src, "dst": dst, "weight": weight, "provenance": provenance}
         self._log(f"add_{kind}", framework, None, values)
 
     def retract_relation(self, framework: str, kind: str, src: str, dst: str) -> None:
         """Soft-delete the live ``kind`` relation ``src -> dst``."""
         fid = self.framework_id(framework)
-        row = self._live_relation(fid, kind, src, dst)
+        src_row, dst_row = self._live_argument(fid, src), self._live_argument(fid, dst)
+        row = None
+        if src_row is not None and dst_row is not None:
+            row = self._live_relation(fid, kind, src_row.arg_key, dst_row.arg_key)
         if row is None:
             raise NotFoundError(f"no live {kind} {src!r} -> {dst!r} in framework {framework!r}")
         self._retract_relation_row(framework, row)
@@ -295,7 +355,14 @@ class Transaction:
         self.conn.execute(
             update(s.relations).where(s.relations.c.id == row.id).values(retracted_tx=self.txid)
         )
-        self._log(f"retract_{row.kind}", framework, _relation_record(row).__dict__, None)
+        record = RelationRecord(
+            row.kind,
+            self._name_of(row.framework_id, row.src_key),
+            self._name_of(row.framework_id, row.dst_key),
+            row.weight,
+            row.provenance,
+        )
+        self._log(f"retract_{row.kind}", framework, record.__dict__, None)
 
     # -- facts -------------------------------------------------------------------
     def add_fact(
@@ -327,6 +394,7 @@ class Transaction:
         return fact_id
 
     def retract_fact(self, fact_id: int) -> None:
+        """Soft-delete the live fact ``fact_id``."""
         row = self.conn.execute(
             select(s.facts).where(s.facts.c.id == fact_id, s.facts.c.retracted_tx.is_(None))
         ).one_or_none()
@@ -338,220 +406,345 @@ class Transaction:
         self._log("retract_fact", None, {"id": fact_id, "subject": row.subject}, None)
 
     # -- bulk import -------------------------------------------------------------
+    def _import_keys(self, fid: int, names: Sequence[str]) -> tuple[dict[str, int], list[int]]:
+        """Validate the new argument ``names`` against framework ``fid``.
+
+        Returns the keys of the framework's live arguments by name, and a key for
+        each new name (its old key when the name was in the framework before).
+        """
+        a = s.arguments
+        live: dict[str, int] = {}
+        past: dict[str, int] = {}
+        for name, key, retracted in self.conn.execute(
+            select(a.c.name, a.c.arg_key, a.c.retracted_tx).where(a.c.framework_id == fid)
+        ):
+            (past if retracted is not None else live)[name] = key
+        for name in names:
+            _check_name(name, "import: argument name")
+        clash = live.keys() & set(names)
+        if clash:
+            raise DuplicateError(f"import: argument {min(clash)!r} already exists")
+        first = self._allocate_keys(fid, len(names))
+        if not past:
+            return live, list(range(first, first + len(names)))
+        return live, [past.get(name, first + i) for i, name in enumerate(names)]
+
     def import_document(self, doc: Document, framework: str | None = None) -> tuple[int, int]:
         """Insert every argument and relation of ``doc`` in this transaction.
 
         The document is validated completely before anything is written: names
-        must be non-empty and not already live in the framework, relations must
-        join arguments of the document or live arguments of the framework.
-        Duplicate relations inside the document collapse.  Returns the counts
+        must be non-empty, unique and not already live in the framework,
+        relations must join arguments of the document or live arguments of the
+        framework.  Duplicate relations inside the document, and relations
+        already live in the KB, collapse.  Returns the counts
         ``(arguments, relations)`` inserted.
         """
         name = framework or doc.name
         fid = self.framework_id(name, create=True)
-        existing = set(
-            self.conn.execute(
-                select(s.arguments.c.name).where(
-                    s.arguments.c.framework_id == fid, s.arguments.c.retracted_tx.is_(None)
+        names = [arg.name for arg in doc.arguments]
+        seen: set[str] = set()
+        for arg in doc.arguments:
+            if arg.name in seen:
+                raise DuplicateError(f"import: argument {arg.name!r} appears twice in the document")
+            seen.add(arg.name)
+            _check_source(arg.source)
+        live, keys = self._import_keys(fid, names)
+        arg_rows = [
+            (fid, key, arg.name, arg.label, _premises(arg.premises), arg.conclusion, arg.weight,
+             arg.kind, arg.source, arg.actor or self.actor, self.txid)
+            for key, arg in zip(keys, doc.arguments, strict=True)
+        ]  # fmt: skip
+        key_of = {**live, **dict(zip(names, keys, strict=True))}
+        rel_rows = []
+        taken: set[tuple[str, int, int]] = set()
+        for rel in doc.relations:
+            if rel.kind not in RELATION_KINDS:
+                raise IntegrityError(
+                    f"import: relation kind must be attack or support: {rel.kind!r}"
                 )
-            ).scalars()
+            for end in (rel.src, rel.dst):
+                if end not in key_of:
+                    raise IntegrityError(
+                        f"import: {rel.kind} {rel.src!r} -> {rel.dst!r} "
+                        f"names unknown argument {end!r}"
+                    )
+            _check_source(rel.provenance)
+            edge = (rel.kind, key_of[rel.src], key_of[rel.dst])
+            if edge in taken:
+                continue
+            taken.add(edge)
+            if rel.src in live and rel.dst in live and self._live_relation(fid, *edge):
+                continue  # already live in the KB: importing it again changes nothing
+            rel_rows.append((fid, *edge, rel.weight, rel.provenance, self.actor, self.txid))
+        return self._insert_imported(
+            name, doc.name, (arg_rows, len(arg_rows)), (rel_rows, len(rel_rows))
         )
-        arg_rows = _validated_argument_rows(doc, existing, fid, self.txid, self.actor)
-        known = existing.union(row[1] for row in arg_rows)
-        rel_rows = _validated_relation_rows(doc, known, existing, fid, self.txid, self.actor, self)
+
+    def import_framework(self, fw: AF, framework: str, source: str = "import") -> tuple[int, int]:
+        """Insert a reasoning value (names, attacks, and a BAF's supports and weights).
+
+        The fast path for large frameworks: rows are made straight from the
+        framework's index arrays.  Every argument of ``fw`` must be new to the
+        framework (not live in it).  Returns ``(arguments, relations)`` inserted.
+        """
+        _check_source(source)
+        fid = self.framework_id(framework, create=True)
+        _, keys = self._import_keys(fid, fw.names)
+        weights = fw.argument_weights if isinstance(fw, BAF) else {}
+        arg_rows = zip(
+            repeat(fid), keys, fw.names, repeat(None), repeat(None), repeat(None),
+            [weights.get(n) for n in fw.names] if weights else repeat(None),
+            repeat(None), repeat(source), repeat(self.actor), repeat(self.txid),
+        )  # fmt: skip
+        key_array = np.asarray(keys, dtype=np.int64)
+        edges = [("attack", fw.src, fw.dst, repeat(None))]
+        if isinstance(fw, BAF):
+            sup_weights = [
+                fw.support_weights.get((fw.names[a], fw.names[b]))
+                for a, b in zip(fw.sup_src.tolist(), fw.sup_dst.tolist(), strict=True)
+            ]
+            edges.append(("support", fw.sup_src, fw.sup_dst, sup_weights))
+        rel_rows = chain.from_iterable(
+            zip(repeat(fid), repeat(kind), key_array[src].tolist(), key_array[dst].tolist(),
+                weight, repeat(source), repeat(self.actor), repeat(self.txid))
+            for kind, src, dst, weight in edges
+        )  # fmt: skip
+        n_rels = fw.src.size + (fw.sup_src.size if isinstance(fw, BAF) else 0)
+        return self._insert_imported(
+            framework, framework, (arg_rows, len(keys)), (rel_rows, n_rels)
+        )
+
+    def _insert_imported(
+        self,
+        framework: str,
+        source_name: str,
+        arguments: tuple[Iterable[tuple], int],
+        relations: tuple[Iterable[tuple], int],
+    ) -> tuple[int, int]:
+        """Bulk-write ``(rows, count)`` of arguments and relations and log the import."""
+        (arg_rows, n_args), (rel_rows, n_rels) = arguments, relations
         _bulk_insert(self.conn, s.arguments, ARG_COLUMNS, arg_rows)
         _bulk_insert(self.conn, s.relations, REL_COLUMNS, rel_rows)
         self._log(
             "import",
-            name,
+            framework,
             None,
-            {"arguments": len(arg_rows), "relations": len(rel_rows), "source": doc.name},
+            {"arguments": n_args, "relations": n_rels, "source": source_name},
         )
-        return len(arg_rows), len(rel_rows)
+        return n_args, n_rels
 
     # -- undo --------------------------------------------------------------------
     def undo(self, txid: int) -> dict[str, Any]:
-        """Apply the inverse of transaction ``txid``: what it created is retracted,
-        what it retracted is restored (as fresh copies).  Returns a summary."""
+        """Apply the inverse of transaction ``txid``: what it created is retracted
+        (with the live relations that touch a retracted argument), what it
+        retracted is restored as fresh copies.  Set-based, so undoing a
+        million-row import is a few statements.  Returns a summary."""
         known = self.conn.execute(
             select(s.transactions.c.txid).where(s.transactions.c.txid == txid)
         ).one_or_none()
         if known is None or txid == self.txid:
             raise NotFoundError(f"no transaction {txid}")
-        summary: dict[str, Any] = {"undoes": txid, "retracted": {}, "restored": {}}
-        for entity, table in s.LIVE_TABLES.items():
-            created = self.conn.execute(
-                select(table).where(table.c.created_tx == txid, table.c.retracted_tx.is_(None))
-            ).all()
-            self.conn.execute(
-                update(table)
-                .where(table.c.created_tx == txid, table.c.retracted_tx.is_(None))
-                .values(retracted_tx=self.txid)
+        a, r = s.arguments, s.relations
+        doomed = select(a.c.framework_id, a.c.arg_key).where(
+            a.c.created_tx == txid, a.c.retracted_tx.is_(None)
+        )
+        self._retract_where(
+            r,
+            and_(
+                r.c.retracted_tx.is_(None),
+                exists(
+                    doomed.where(
+                        a.c.framework_id == r.c.framework_id,
+                        or_(a.c.arg_key == r.c.src_key, a.c.arg_key == r.c.dst_key),
+                    )
+                ),
+            ),
+        )
+        for table in s.LIVE_TABLES.values():
+            self._retract_where(
+                table, and_(table.c.created_tx == txid, table.c.retracted_tx.is_(None))
             )
-            summary["retracted"][entity] = _describe(entity, created)
-            self._touch_rows(created)
-        # restore arguments before the relations that need them
-        for entity, table in s.LIVE_TABLES.items():
-            gone = self.conn.execute(
-                select(table).where(table.c.retracted_tx == txid).order_by(table.c.id)
-            ).all()
-            for row in gone:
-                self._restore(entity, table, row)
-            summary["restored"][entity] = _describe(entity, gone)
-            self._touch_rows(gone)
+        for entity, table in s.LIVE_TABLES.items():  # arguments before their relations
+            gone = and_(table.c.retracted_tx == txid, table.c.created_tx < txid)
+            self._check_restorable(entity, gone)
+            columns = [
+                c.name for c in table.columns if c.name not in ("id", "created_tx", "retracted_tx")
+            ]
+            self.conn.execute(
+                insert(table).from_select(
+                    [*columns, "created_tx"],
+                    select(*(table.c[c] for c in columns), literal(self.txid))
+                    .where(gone)
+                    .order_by(table.c.id),
+                )
+            )
+        summary = {
+            "undoes": txid,
+            "retracted": {
+                e: self._describe(e, t.c.retracted_tx == self.txid)
+                for e, t in s.LIVE_TABLES.items()
+            },
+            "restored": {
+                e: self._describe(e, t.c.created_tx == self.txid) for e, t in s.LIVE_TABLES.items()
+            },
+        }
+        for table in s.LIVE_TABLES.values():
+            fids = self.conn.execute(
+                select(table.c.framework_id)
+                .where(or_(table.c.created_tx == self.txid, table.c.retracted_tx == self.txid))
+                .where(table.c.framework_id.is_not(None))
+                .distinct()
+            ).scalars()
+            for fid in set(fids) - self._touched.keys():
+                self._touched[fid] = self.conn.execute(
+                    select(s.frameworks.c.name).where(s.frameworks.c.id == fid)
+                ).scalar_one()
         frameworks = sorted(set(self._touched.values()))
         self._log("undo", ",".join(frameworks) or None, {"txid": txid}, summary)
         return summary
 
-    def _touch_rows(self, rows: Iterable[Any]) -> None:
-        ids = {row.framework_id for row in rows if row.framework_id is not None}
-        for fid in ids - self._touched.keys():
-            self._touched[fid] = self.conn.execute(
-                select(s.frameworks.c.name).where(s.frameworks.c.id == fid)
-            ).scalar_one()
+    def _retract_where(self, table: Any, condition: Any) -> None:
+        self.conn.execute(update(table).where(condition).values(retracted_tx=self.txid))
 
-    def _restore(self, entity: str, table: Any, row: Any) -> None:
-        if entity == "argument" and self._live_argument(row.framework_id, row.name) is not None:
-            raise IntegrityError(f"cannot undo: argument {row.name!r} exists again")
+    def _check_restorable(self, entity: str, gone: Any) -> None:
+        """Refuse the undo when a row to restore clashes with the current state."""
+        a, r = s.arguments, s.relations
+        if entity == "argument":
+            live = a.alias("live")
+            clash = self.conn.execute(
+                select(a.c.name)
+                .where(
+                    gone,
+                    exists().where(
+                        live.c.framework_id == a.c.framework_id,
+                        live.c.arg_key == a.c.arg_key,
+                        live.c.retracted_tx.is_(None),
+                    ),
+                )
+                .limit(1)
+            ).scalar_one_or_none()
+            if clash is not None:
+                raise IntegrityError(f"cannot undo: argument {clash!r} exists again")
         if entity == "relation":
-            for end in (row.src, row.dst):
-                if self._live_argument(row.framework_id, end) is None:
-                    raise IntegrityError(
-                        f"cannot undo: {row.kind} {row.src!r} -> {row.dst!r} needs argument "
-                        f"{end!r}, which is no longer live"
+            for end in (r.c.src_key, r.c.dst_key):
+                row = self.conn.execute(
+                    select(r)
+                    .where(
+                        gone,
+                        ~exists().where(
+                            a.c.framework_id == r.c.framework_id,
+                            a.c.arg_key == end,
+                            a.c.retracted_tx.is_(None),
+                        ),
                     )
-            if self._live_relation(row.framework_id, row.kind, row.src, row.dst) is not None:
-                raise IntegrityError(f"cannot undo: {row.kind} {row.src!r} -> {row.dst!r} exists")
-        values = {
-            c.name: getattr(row, c.name)
-            for c in table.columns
-            if c.name not in ("id", "created_tx", "retracted_tx")
-        }
-        self.conn.execute(table.insert().values(created_tx=self.txid, **values))
+                    .limit(1)
+                ).one_or_none()
+                if row is not None:
+                    src, dst, missing = (
+                        self._name_of(row.framework_id, k)
+                        for k in (row.src_key, row.dst_key, getattr(row, end.name))
+                    )
+                    raise IntegrityError(
+                        f"cannot undo: {row.kind} {src!r} -> {dst!r} needs argument "
+                        f"{missing!r}, which is no longer live"
+                    )
+            live = r.alias("live")
+            row = self.conn.execute(
+                select(r)
+                .where(
+                    gone,
+                    exists().where(
+                        live.c.framework_id == r.c.framework_id,
+                        live.c.kind == r.c.kind,
+                        live.c.src_key == r.c.src_key,
+                        live.c.dst_key == r.c.dst_key,
+                        live.c.retracted_tx.is_(None),
+                    ),
+                )
+                .limit(1)
+            ).one_or_none()
+            if row is not None:
+                src, dst = (self._name_of(row.framework_id, k) for k in (row.src_key, row.dst_key))
+                raise IntegrityError(f"cannot undo: {row.kind} {src!r} -> {dst!r} exists")
+
+    def _describe(self, entity: str, condition: Any) -> dict[str, Any]:
+        """Count and the first :data:`SUMMARY_LIMIT` items of the rows matching ``condition``."""
+        table = s.LIVE_TABLES[entity]
+        count = self.conn.execute(
+            select(func.count()).select_from(table).where(condition)
+        ).scalar_one()
+        rows = self.conn.execute(
+            select(table).where(condition).order_by(table.c.id).limit(SUMMARY_LIMIT)
+        ).all()
+        if entity == "argument":
+            items = [row.name for row in rows]
+        elif entity == "relation":
+            items = [
+                f"{row.kind} {self._name_of(row.framework_id, row.src_key)} -> "
+                f"{self._name_of(row.framework_id, row.dst_key)}"
+                for row in rows
+            ]
+        else:
+            items = [f"fact {row.id}" for row in rows]
+        return {"count": count, "items": items}
 
     def finish(self) -> None:
-        """Stamp every framework this transaction touched with the new revision."""
-        if self._touched:
-            self.conn.execute(
-                update(s.frameworks)
-                .where(s.frameworks.c.id.in_(list(self._touched)))
-                .values(revision=self.txid)
-            )
+        """Stamp every framework this transaction touched with the new revision,
+        and keep the argument keys it handed out."""
+        for fid in self._touched:
+            values = {"revision": self.txid}
+            if fid in self._next_key:
+                values["next_key"] = self._next_key[fid]
+            self.conn.execute(update(s.frameworks).where(s.frameworks.c.id == fid).values(values))
 
 
-def _describe(entity: str, rows: Sequence[Any]) -> dict[str, Any]:
-    if entity == "argument":
-        names = [r.name for r in rows]
-    elif entity == "relation":
-        names = [f"{r.kind} {r.src} -> {r.dst}" for r in rows]
-    else:
-        names = [f"fact {r.id}" for r in rows]
-    return {"count": len(rows), "items": names[:SUMMARY_LIMIT]}
-
-
-def _check_source(source: str) -> None:
-    if source not in SOURCES:
-        raise IntegrityError(f"source must be one of {', '.join(SOURCES)}, not {source!r}")
-
-
-ARG_COLUMNS = (
-    "framework_id",
-    "name",
-    "label",
-    "premises",
-    "conclusion",
-    "weight",
-    "kind",
-    "source",
-    "actor",
-    "created_tx",
-)
-REL_COLUMNS = (
-    "framework_id",
-    "kind",
-    "src",
-    "dst",
-    "weight",
-    "provenance",
-    "actor",
-    "created_tx",
-)
-
-
-def _validated_argument_rows(
-    doc: Document, existing: set[str], fid: int, txid: int, actor: str
-) -> list[tuple]:
-    seen: set[str] = set()
-    rows = []
-    for arg in doc.arguments:
-        if not isinstance(arg.name, str) or not arg.name.strip():
-            raise IntegrityError("import: argument name must be a non-empty string")
-        if arg.name in seen:
-            raise DuplicateError(f"import: argument {arg.name!r} appears twice in the document")
-        if arg.name in existing:
-            raise DuplicateError(f"import: argument {arg.name!r} already exists")
-        _check_source(arg.source)
-        seen.add(arg.name)
-        premises = json.dumps(list(arg.premises)) if arg.premises else None
-        rows.append(
-            (
-                fid,
-                arg.name,
-                arg.label,
-                premises,
-                arg.conclusion,
-                arg.weight,
-                arg.kind,
-                arg.source,
-                arg.actor or actor,
-                txid,
-            )
-        )
-    return rows
-
-
-def _validated_relation_rows(
-    doc: Document,
-    known: set[str],
-    existing: set[str],
-    fid: int,
-    txid: int,
-    actor: str,
-    tx: Transaction,
-) -> list[tuple]:
-    seen: set[tuple[str, str, str]] = set()
-    rows = []
-    for rel in doc.relations:
-        if rel.kind not in RELATION_KINDS:
-            raise IntegrityError(f"import: relation kind must be attack or support: {rel.kind!r}")
-        for end in (rel.src, rel.dst):
-            if end not in known:
-                raise IntegrityError(
-                    f"import: {rel.kind} {rel.src!r} -> {rel.dst!r} names unknown argument {end!r}"
-                )
-        key = (rel.kind, rel.src, rel.dst)
-        if key in seen:
-            continue
-        if rel.src in existing and rel.dst in existing and tx._live_relation(fid, *key):
-            continue  # already live in the KB: importing it again changes nothing
-        _check_source(rel.provenance)
-        seen.add(key)
-        rows.append((fid, rel.kind, rel.src, rel.dst, rel.weight, rel.provenance, actor, txid))
-    return rows
-
-
-def _bulk_insert(conn: Connection, table: Any, columns: Sequence[str], rows: list[tuple]) -> None:
-    """Insert many rows fast: the DB-API ``executemany`` on SQLite, Core elsewhere."""
-    if not rows:
+def _bulk_insert(
+    conn: Connection, table: Any, columns: Sequence[str], rows: Iterable[tuple]
+) -> None:
+    """Insert many rows fast: ``executemany`` on SQLite, ``COPY … FROM STDIN`` on PostgreSQL."""
+    driver = conn.connection.driver_connection
+    if conn.dialect.name == "postgresql":
+        with (
+            driver.cursor() as cursor,
+            cursor.copy(f"COPY {table.name} ({', '.join(columns)}) FROM STDIN") as copy,
+        ):
+            for row in rows:
+                copy.write_row(row)
         return
-    if conn.dialect.name == "sqlite":
-        marks = ", ".join("?" for _ in columns)
-        sql = f"INSERT INTO {table.name} ({', '.join(columns)}) VALUES ({marks})"
-        cursor = conn.connection.driver_connection.cursor()
-        cursor.executemany(sql, rows)
-        cursor.close()
-    else:
-        conn.execute(table.insert(), [dict(zip(columns, row, strict=True)) for row in rows])
+    marks = ", ".join("?" for _ in columns)
+    cursor = driver.cursor()
+    cursor.executemany(f"INSERT INTO {table.name} ({', '.join(columns)}) VALUES ({marks})", rows)
+    cursor.close()
+
+
+class _KeyIndex:
+    """Positions of argument keys in a framework's argument order (vectorised lookup)."""
+
+    def __init__(self, keys: np.ndarray) -> None:
+        self.order = np.argsort(keys, kind="stable")
+        self.sorted = keys[self.order]
+
+    def positions(self, keys: np.ndarray) -> np.ndarray:
+        """The position of each key; a key of no live argument is an integrity error."""
+        if keys.size == 0:
+            return keys
+        idx = np.searchsorted(self.sorted, keys)
+        ok = idx < self.sorted.size
+        ok[ok] = self.sorted[idx[ok]] == keys[ok]
+        if not ok.all():
+            raise IntegrityError(
+                f"corrupt KB: a relation names argument key {int(keys[~ok][0])}, "
+                "which is not live (run `integrity_problems()`)"
+            )
+        return self.order[idx]
+
+
+def _int_columns(rows: Sequence[Sequence[int]], width: int) -> list[np.ndarray]:
+    """The first ``width`` columns of integer ``rows`` as int64 arrays."""
+    flat = np.fromiter(
+        chain.from_iterable(row[:width] for row in rows), np.int64, len(rows) * width
+    )
+    return [flat[i::width] for i in range(width)]
 
 
 class KnowledgeBase:
@@ -587,7 +780,8 @@ class KnowledgeBase:
     ) -> Iterator[Transaction]:
         """One write transaction: everything inside commits together or not at all.
 
-        Lock contention is handled by ``busy_timeout`` on SQLite; to retry a whole
+        Waiting for the single writer's lock is handled by ``busy_timeout`` on
+        SQLite and a blocking advisory lock on PostgreSQL; to retry a whole
         transaction use the single-operation methods, which go through
         :func:`kb.engine.with_retry`.
         """
@@ -672,6 +866,15 @@ class KnowledgeBase:
         name = framework or doc.name
         return self._write("import_document", (doc, name), {}, framework=name, **meta)
 
+    def import_framework(self, fw: AF, framework: str, **meta: Any) -> int:
+        """Bulk-import an AF/BAF value in one transaction (the fast path for large
+        frameworks, e.g. from :func:`kb.formats.read_framework`); returns the txid."""
+        meta.setdefault("source", "import")
+        return self._write(
+            "import_framework", (fw, framework), {"source": meta["source"]}, framework=framework,
+            **meta,
+        )  # fmt: skip
+
     def undo(self, txid: int, **meta: Any) -> int:
         """Undo transaction ``txid`` by applying its inverse in a new transaction."""
         return self._write("undo", (txid,), {}, **meta)
@@ -714,67 +917,92 @@ class KnowledgeBase:
             raise NotFoundError(f"no framework named {name!r}")
         return row
 
+    @staticmethod
+    def _argument_rows(conn: Connection, fid: int, at_revision: int | None) -> list[Any]:
+        a = s.arguments
+        return conn.execute(
+            select(a).where(a.c.framework_id == fid, _live_at(a, at_revision)).order_by(a.c.id)
+        ).all()
+
+    @staticmethod
+    def _relation_records(
+        conn: Connection, fid: int, at_revision: int | None, name_of: dict[int, str]
+    ) -> list[RelationRecord]:
+        r = s.relations
+        rows = conn.execute(
+            select(r.c.kind, r.c.src_key, r.c.dst_key, r.c.weight, r.c.provenance)
+            .where(r.c.framework_id == fid, _live_at(r, at_revision))
+            .order_by(r.c.id)
+        ).all()
+        return [RelationRecord(k, name_of[a], name_of[b], w, p) for k, a, b, w, p in rows]
+
     def arguments(self, framework: str, at_revision: int | None = None) -> list[ArgumentRecord]:
         """The framework's arguments at ``at_revision`` (now when None), in creation order."""
         with self._read() as conn:
-            fid = self._framework(conn, framework).id
-            rows = conn.execute(
-                select(s.arguments)
-                .where(s.arguments.c.framework_id == fid, _live_at(s.arguments, at_revision))
-                .order_by(s.arguments.c.id)
-            ).all()
+            rows = self._argument_rows(conn, self._framework(conn, framework).id, at_revision)
         return [_argument_record(row) for row in rows]
 
     def relations(self, framework: str, at_revision: int | None = None) -> list[RelationRecord]:
-        with self._read() as conn:
-            fid = self._framework(conn, framework).id
-            rows = conn.execute(
-                select(s.relations)
-                .where(s.relations.c.framework_id == fid, _live_at(s.relations, at_revision))
-                .order_by(s.relations.c.id)
-            ).all()
-        return [_relation_record(row) for row in rows]
+        """The framework's attacks and supports at ``at_revision``, in creation order."""
+        return self.export_document(framework, at_revision).relations
 
     def export_document(self, framework: str, at_revision: int | None = None) -> Document:
-        """The framework as a :class:`Document` (for the format writers)."""
+        """The framework as a :class:`Document` (for the format writers), read in one
+        consistent transaction."""
+        with self._read() as conn:
+            fid = self._framework(conn, framework).id
+            rows = self._argument_rows(conn, fid, at_revision)
+            name_of = {row.arg_key: row.name for row in rows}
+            relations = self._relation_records(conn, fid, at_revision, name_of)
         return Document(
-            name=framework,
-            arguments=self.arguments(framework, at_revision),
-            relations=self.relations(framework, at_revision),
+            name=framework, arguments=[_argument_record(row) for row in rows], relations=relations
         )
 
     def snapshot(self, framework: str, at_revision: int | None = None) -> AF | BAF:
         """The framework as the reasoning layer's value: a BAF when it has supports
         or argument weights, otherwise an AF.  Read in one consistent transaction."""
-        a, r = s.arguments, s.relations
         with self._read() as conn:
-            fid = self._framework(conn, framework).id
-            args = conn.execute(
-                select(a.c.name, a.c.weight)
-                .where(a.c.framework_id == fid, _live_at(a, at_revision))
-                .order_by(a.c.id)
-            ).all()
-            rels = conn.execute(
-                select(r.c.kind, r.c.src, r.c.dst, r.c.weight).where(
-                    r.c.framework_id == fid, _live_at(r, at_revision)
-                )
-            ).all()
-        names = [row[0] for row in args]
-        index = {n: i for i, n in enumerate(names)}
-        att = [(index[src], index[dst]) for kind, src, dst, _ in rels if kind == "attack"]
-        sup = [row for row in rels if row[0] == "support"]
-        src, dst = _pairs_to_arrays(att)
-        arg_weights = {row[0]: row[1] for row in args if row[1] is not None}
-        if not sup and not arg_weights:
+            return self._snapshot(conn, self._framework(conn, framework).id, at_revision)
+
+    def versioned_snapshot(self, framework: str) -> tuple[int, AF | BAF]:
+        """The framework's current revision and its snapshot, read in one transaction."""
+        with self._read() as conn:
+            row = self._framework(conn, framework)
+            return row.revision, self._snapshot(conn, row.id, None)
+
+    @staticmethod
+    def _snapshot(conn: Connection, fid: int, at_revision: int | None) -> AF | BAF:
+        a, r = s.arguments, s.relations
+        args = conn.execute(
+            select(a.c.arg_key, a.c.name, a.c.weight)
+            .where(a.c.framework_id == fid, _live_at(a, at_revision))
+            .order_by(a.c.id)
+        ).all()
+        live = and_(r.c.framework_id == fid, _live_at(r, at_revision))
+        attacks = conn.execute(
+            select(r.c.src_key, r.c.dst_key).where(live, r.c.kind == "attack")
+        ).all()
+        supports = conn.execute(
+            select(r.c.src_key, r.c.dst_key, r.c.weight).where(live, r.c.kind == "support")
+        ).all()
+        names = [row[1] for row in args]
+        keys = _KeyIndex(_int_columns(args, 1)[0])
+        src, dst = (keys.positions(col) for col in _int_columns(attacks, 2))
+        arg_weights = {row[1]: row[2] for row in args if row[2] is not None}
+        if not supports and not arg_weights:
             return AF.from_indices(names, src, dst)
-        ssrc, sdst = _pairs_to_arrays([(index[row[1]], index[row[2]]) for row in sup])
+        ssrc, sdst = (keys.positions(col) for col in _int_columns(supports, 2))
         return BAF.from_indices(
             names,
             src,
             dst,
             ssrc,
             sdst,
-            support_weights={(row[1], row[2]): row[3] for row in sup if row[3] is not None},
+            support_weights={
+                (names[i], names[j]): w
+                for i, j, (_, _, w) in zip(ssrc.tolist(), sdst.tolist(), supports, strict=True)
+                if w is not None
+            },
             argument_weights=arg_weights,
         )
 
@@ -782,10 +1010,11 @@ class KnowledgeBase:
         """A networkx view of the framework, with the stored attributes on nodes and edges."""
         import networkx as nx
 
+        doc = self.export_document(framework, at_revision)
         g = nx.MultiDiGraph(name=framework)
-        for arg in self.arguments(framework, at_revision):
+        for arg in doc.arguments:
             g.add_node(arg.name, **{k: v for k, v in arg.__dict__.items() if k != "name"})
-        for rel in self.relations(framework, at_revision):
+        for rel in doc.relations:
             g.add_edge(
                 rel.src,
                 rel.dst,
@@ -806,21 +1035,8 @@ class KnowledgeBase:
             if framework is not None:
                 query = query.where(f.c.framework_id == self._framework(conn, framework).id)
             rows = conn.execute(query).all()
-        return [
-            {
-                k: getattr(row, k)
-                for k in (
-                    "id",
-                    "subject",
-                    "predicate",
-                    "object",
-                    "confidence",
-                    "provenance",
-                    "actor",
-                )
-            }
-            for row in rows
-        ]
+        keys = ("id", "subject", "predicate", "object", "confidence", "provenance", "actor")
+        return [{k: getattr(row, k) for k in keys} for row in rows]
 
     def history(self, framework: str | None = None, limit: int | None = None) -> list[Change]:
         """Change-log entries, oldest first (only the last ``limit`` when given).
@@ -849,43 +1065,84 @@ class KnowledgeBase:
         return [_change(row) for row in rows]
 
     def transactions(self) -> list[TransactionInfo]:
+        """Every committed transaction, oldest first."""
         with self._read() as conn:
             rows = conn.execute(select(s.transactions).order_by(s.transactions.c.txid)).all()
         return [TransactionInfo(r.txid, r.actor, r.source, r.time, r.note, r.undoes) for r in rows]
 
     def integrity_problems(self) -> list[str]:
-        """Every violated invariant (empty when the KB is sound)."""
-        a, r = s.arguments, s.relations
-        problems = []
+        """Every violated invariant (empty when the KB is sound), checked set-wise in SQL."""
         with self._read() as conn:
-            live = {
-                (fid, name)
-                for fid, name in conn.execute(
-                    select(a.c.framework_id, a.c.name).where(a.c.retracted_tx.is_(None))
-                )
-            }
-            n_live = conn.execute(
-                select(func.count()).select_from(a).where(a.c.retracted_tx.is_(None))
-            ).scalar_one()
-            if n_live != len(live):
-                problems.append("duplicate live argument names")
-            for kind, fid, src, dst in conn.execute(
-                select(r.c.kind, r.c.framework_id, r.c.src, r.c.dst).where(
-                    r.c.retracted_tx.is_(None)
-                )
-            ):
-                for end in (src, dst):
-                    if (fid, end) not in live:
-                        problems.append(f"{kind} {src!r} -> {dst!r}: {end!r} is not live")
-            for table in s.LIVE_TABLES.values():
-                bad = conn.execute(
-                    select(func.count())
-                    .select_from(table)
-                    .where(table.c.retracted_tx < table.c.created_tx)
-                ).scalar_one()
-                if bad:
-                    problems.append(f"{table.name}: {bad} rows retracted before created")
-        return problems
+            return [problem for check in _INTEGRITY_CHECKS for problem in check(conn)]
+
+
+def _count(conn: Connection, query: Any) -> int:
+    return conn.execute(select(func.count()).select_from(query.subquery())).scalar_one()
+
+
+def _check_argument_keys(conn: Connection) -> list[str]:
+    """Live names unique; name ↔ key a bijection per framework; keys below ``next_key``."""
+    a, f = s.arguments, s.frameworks
+    problems = []
+    live = a.c.retracted_tx.is_(None)
+    dup = select(a.c.framework_id, a.c.name).where(live).group_by(a.c.framework_id, a.c.name)
+    if _count(conn, dup.having(func.count() > 1)):
+        problems.append("duplicate live argument names")
+    for one, many in ((a.c.name, a.c.arg_key), (a.c.arg_key, a.c.name)):
+        query = (
+            select(a.c.framework_id, one)
+            .group_by(a.c.framework_id, one)
+            .having(func.count(many.distinct()) > 1)
+        )
+        if _count(conn, query):
+            problems.append(f"arguments: an argument {one.name} has several {many.name}s")
+    beyond = select(a.c.id).join(f, f.c.id == a.c.framework_id).where(a.c.arg_key >= f.c.next_key)
+    if _count(conn, beyond):
+        problems.append("arguments: keys at or beyond their framework's next_key")
+    return problems
+
+
+def _check_relation_ends(conn: Connection) -> list[str]:
+    """Every live relation joins two live arguments of its own framework."""
+    a, r = s.arguments, s.relations
+    problems = []
+    for end in (r.c.src_key, r.c.dst_key):
+        dangling = select(r.c.id, r.c.kind).where(
+            r.c.retracted_tx.is_(None),
+            ~exists().where(
+                a.c.framework_id == r.c.framework_id,
+                a.c.arg_key == end,
+                a.c.retracted_tx.is_(None),
+            ),
+        )
+        n = _count(conn, dangling)
+        if n:
+            problems.append(
+                f"relations: {n} live relations whose {end.name} is not a live argument"
+            )
+    return problems
+
+
+def _check_row_transactions(conn: Connection) -> list[str]:
+    """Rows are created by, and retracted after, committed transactions."""
+    t = s.transactions
+    problems = []
+    for table in s.LIVE_TABLES.values():
+        bad = select(table.c.id).where(table.c.retracted_tx < table.c.created_tx)
+        n = _count(conn, bad)
+        if n:
+            problems.append(f"{table.name}: {n} rows retracted before created")
+        for column in (table.c.created_tx, table.c.retracted_tx):
+            orphan = select(table.c.id).where(
+                column.is_not(None), ~exists().where(t.c.txid == column)
+            )
+            n = _count(conn, orphan)
+            if n:
+                problems.append(f"{table.name}: {n} rows name a missing {column.name}")
+    return problems
+
+
+_INTEGRITY_CHECKS = (_check_argument_keys, _check_relation_ends, _check_row_transactions)
 
 
 def _split_opts(opts: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -906,13 +1163,6 @@ def _change(row: Any) -> Change:
         actor=row.actor,
         time=row.time,
     )
-
-
-def _pairs_to_arrays(pairs: list[tuple[int, int]]) -> tuple[np.ndarray, np.ndarray]:
-    if not pairs:
-        return np.empty(0, np.int64), np.empty(0, np.int64)
-    arr = np.asarray(pairs, dtype=np.int64)
-    return arr[:, 0], arr[:, 1]
 
 
 __all__ = [

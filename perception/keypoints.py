@@ -6,6 +6,12 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 
+def view_extent(points: np.ndarray) -> float:
+    """Twice the largest distance from the centroid: the view's size, unchanged by
+    rigid motions (the unit of the relative voxel size and support length)."""
+    return 2.0 * float(np.linalg.norm(points - points.mean(axis=0), axis=1).max()) or 1.0
+
+
 def voxel_keypoints(points: np.ndarray, voxel_size: float) -> np.ndarray:
     """Indices of keypoints: for every occupied voxel of a grid of edge
     ``voxel_size`` (anchored at the cloud's minimum corner, as PCL's VoxelGrid),

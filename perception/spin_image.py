@@ -17,6 +17,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from perception.keypoints import view_extent
+
 
 def _accumulate(
     rows: np.ndarray,
@@ -62,10 +64,10 @@ def spin_images(
     """Spin images ``(len(keypoints), (w+1)(2w+1))`` of the points within
     ``support_length`` of each keypoint (indices into ``points``)."""
     tree = tree if tree is not None else cKDTree(points)
-    nbrs = tree.query_ball_point(points[keypoints], r=support_length)
-    lengths = np.fromiter((len(x) for x in nbrs), dtype=np.int64, count=len(nbrs))
-    rows = np.repeat(np.arange(len(keypoints)), lengths)
-    cols = np.concatenate([np.asarray(x, dtype=np.int64) for x in nbrs]) if len(rows) else rows
+    pairs = cKDTree(points[keypoints]).sparse_distance_matrix(
+        tree, support_length, output_type="ndarray"
+    )
+    rows, cols = pairs["i"].astype(np.int64), pairs["j"].astype(np.int64)
     return _pairs_to_images(
         points, normals, keypoints, rows, cols, support_length, image_width, support_angle_cos
     )
@@ -101,9 +103,10 @@ def local_to_global_spin_images(
     support_angle_cos: float = -1.0,
 ) -> np.ndarray:
     """Thesis §6.4.1: spin images whose support covers the whole object — the
-    support length is the diagonal of the cloud's bounding box, so every point
-    falls in every keypoint's image; all normals are kept by default."""
-    support = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0))) or 1.0
+    support length is twice the largest distance from the centroid (≥ any
+    pairwise distance, and unchanged by rigid motions), so every point falls in
+    every keypoint's image; all normals are kept by default."""
+    support = view_extent(points)
     m, n = len(keypoints), len(points)
     rows = np.repeat(np.arange(m), n)
     cols = np.tile(np.arange(n), m)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from ui import cli_kb, cli_reasoning, demo
+from ui import cli_app, cli_kb, cli_learn, cli_perceive, cli_reasoning, cli_see, demo
 
 app = typer.Typer(
     name="seewhy",
@@ -14,6 +14,10 @@ app = typer.Typer(
 )
 app.add_typer(cli_kb.app, name="kb", help="Create, edit, import and export the knowledge base.")
 cli_reasoning.register(app)
+cli_perceive.register(app)
+cli_learn.register(app)
+cli_see.register(app)
+cli_app.register(app)
 demo.register(app)
 
 

@@ -16,6 +16,10 @@ framework's order; a bare ``w`` is the empty set):
 - ``CE``: the number of extensions;
 - ``EE`` (ours): one ``w`` line per extension (no line when there is none).
 
+``--timeout S`` and ``--memory-mb M`` bound the solve (run in a child process,
+:mod:`reasoning.limits`): past either limit the answer is ``UNKNOWN`` on
+stdout, the reason on stderr, and exit code 0.
+
 Bad input (unknown task or semantics, ``-a`` missing for DC/DS or naming no
 argument of the framework, a file that does not parse) is one line on stderr
 and exit code 2.  This module only parses, dispatches to :mod:`reasoning` and
@@ -37,6 +41,7 @@ from kb.errors import KBError
 from kb.formats import FormatError, detect_format, read_framework
 from reasoning import AF, FrameworkError, acceptance, count_extensions, extensions, some_extension
 from reasoning.bipolar import BIPOLAR_SEMANTICS
+from reasoning.limits import LimitExceeded, run_limited
 from reasoning.semantics import (
     SEMANTICS,
     TASKS,
@@ -152,6 +157,12 @@ def solve(
     list_formats: Annotated[
         bool, typer.Option("--formats", help="Print the supported formats and exit.")
     ] = False,
+    timeout: Annotated[
+        float | None, typer.Option("--timeout", help="Give up after S seconds: UNKNOWN.")
+    ] = None,
+    memory_mb: Annotated[
+        float | None, typer.Option("--memory-mb", help="Give up past M MB more memory: UNKNOWN.")
+    ] = None,
 ) -> None:
     """Solve one ICCMA'23 problem (DC, DS, SE, CE, and EE) on a framework file."""
     if list_problems:
@@ -170,7 +181,13 @@ def solve(
         check_choice(engine, ENGINES, "engine")
         if fmt is not None:
             check_choice(fmt, FORMATS, "format")
-        lines = answer(read_framework(file, fmt or _format_of(file)), task, sem, argument, engine)
+        fw = read_framework(file, fmt or _format_of(file))
+        lines = run_limited(
+            answer, fw, task, sem, argument, engine, timeout=timeout, memory_mb=memory_mb
+        )
+    if isinstance(lines, LimitExceeded):
+        print(f"{_program()}: {lines}", file=sys.stderr)
+        lines = ["UNKNOWN"]
     sys.stdout.write("".join(f"{line}\n" for line in lines))
 
 

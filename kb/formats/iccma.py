@@ -204,10 +204,25 @@ def write(doc: Document) -> str:
             "use apx, tgf, json, aif or graphml",
             "<i23 writer>",
         )
-    index = {a.name: i for i, a in enumerate(doc.arguments, 1)}
-    lines = [f"p af {len(index)}"]
+    index = {a.name: i for i, a in enumerate(doc.arguments)}
+    pairs = np.asarray([(index[s], index[d]) for s, d in doc.attacks], dtype=np.int64)
+    pairs = pairs.reshape(-1, 2)
+    return _text(list(index), pairs[:, 0], pairs[:, 1])
+
+
+def write_framework(fw: AF) -> str:
+    """Write an AF value (e.g. a KB snapshot) as ICCMA'23 straight from its index
+    arrays: the fast export path for million-argument frameworks."""
+    return _text(list(fw.names), fw.src, fw.dst)
+
+
+def _text(names: list[str], src: np.ndarray, dst: np.ndarray) -> str:
+    """Header, name comments (1-based), then one ``i j`` line per attack."""
+    lines = [f"p af {len(names)}"]
     lines += [
-        f"#name {i} {json.dumps(a, ensure_ascii=False)}" for a, i in index.items() if a != str(i)
+        f"#name {i} {json.dumps(a, ensure_ascii=False)}"
+        for i, a in enumerate(names, 1)
+        if a != str(i)
     ]
-    lines += [f"{index[s]} {index[d]}" for s, d in doc.attacks]
+    lines += [f"{s} {d}" for s, d in zip((src + 1).tolist(), (dst + 1).tolist(), strict=True)]
     return "\n".join(lines) + "\n"

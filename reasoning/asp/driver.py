@@ -1,15 +1,15 @@
 """A small generic clingo driver: framework facts in, ``in/1`` extensions out.
 
 The framework is passed to clingo as facts over integer indices (positions in
-``fw.names``), added through the Python backend — no program text and no
-temporary files:
+``fw.names``), as program text built in memory (no temporary files):
 
 - ``arg(I).``      for every argument ``I``;
 - ``att(I, J).``   for every attack ``(I, J)``;
 - ``support(I, J).`` for every support ``(I, J)`` when ``fw`` is a :class:`BAF`.
 
-The encodings are grounded on top of these facts and each answer set is mapped
-back to the frozenset of names ``{fw.names[I] | in(I) holds}``.  Any encoding
+The encodings are grounded on top of these facts once (:class:`Program`), solved
+under assumptions as often as a task needs, and each answer set is mapped back
+to the frozenset of names ``{fw.names[I] | in(I) holds}``.  Any encoding
 that defines ``in/1`` over argument indices can be driven this way, Dung or
 bipolar.  Example::
 
@@ -21,7 +21,7 @@ bipolar.  Example::
 from __future__ import annotations
 
 import logging
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 
 import clingo
@@ -34,8 +34,8 @@ ENCODINGS = Path(__file__).resolve().parent
 
 
 FACT_SIGNATURES = "#defined arg/1. #defined att/2. #defined support/2."
-"""The fact predicates are added through the backend, which the grounder does not
-see as rule heads; declaring them keeps clingo from reporting them undefined."""
+"""A framework without attacks (or supports) has no such facts; declaring the
+predicates keeps clingo from reporting them undefined."""
 
 
 def encoding_path(encoding: str | Path) -> Path:
@@ -55,47 +55,80 @@ def _logger(code: clingo.MessageCode, message: str) -> None:
     _log.log(logging.DEBUG if code in _QUIET else logging.WARNING, "clingo: %s", message)
 
 
-def _add_facts(ctl: clingo.Control, fw: AF) -> None:
+def facts(fw: AF) -> str:
+    """The framework as fact text over argument indices.  clingo parses facts in C++
+    far faster than Python builds one :class:`clingo.Symbol` per fact for the
+    backend (a 1000-argument framework: ~1 ms against ~30 ms)."""
+    parts = [f"arg(0..{len(fw.names) - 1})." if len(fw.names) else ""]
     relations = [("att", fw.src, fw.dst)]
     if isinstance(fw, BAF):
         relations.append(("support", fw.sup_src, fw.sup_dst))
-    with ctl.backend() as backend:
-        for i in range(len(fw.names)):
-            backend.add_rule([backend.add_atom(Function("arg", [Number(i)]))])
-        for name, src, dst in relations:
-            for i, j in zip(src.tolist(), dst.tolist(), strict=True):
-                backend.add_rule([backend.add_atom(Function(name, [Number(i), Number(j)]))])
+    for name, src, dst in relations:
+        parts.extend(map(f"{name}({{}},{{}}).".format, src.tolist(), dst.tolist()))
+    return "\n".join(parts)
 
 
-def models(
-    fw: AF,
-    encodings: list[str],
-    *,
-    extra: str = "",
-    options: Sequence[str] = (),
-    limit: int = 0,
-) -> Iterator[frozenset[str]]:
-    """Yield the ``in/1`` extension of every answer set of ``encodings`` on ``fw``.
+SHOW = "#show. #show X : in(X)."
+"""Show the argument indices of ``in/1`` as plain numbers (cheapest to map back)."""
+
+
+class Program:
+    """The encodings grounded once on a framework's facts, then solved any number of
+    times under assumptions (multi-shot solving: no re-grounding per query).
 
     ``encodings``: ``.lp`` files, absolute/relative paths or bare names in
     :data:`ENCODINGS`, grounded together in the ``base`` program.
     ``extra``: more program text (constraints such as ``:- not in(3).``).
     ``options``: clingo command-line options (``--enum-mode=brave`` …).
-    ``limit``: stop after this many models (0 = all).
-
-    With ``--enum-mode=brave``/``cautious`` each yielded model is the current
-    approximation; the last one is the consequence set.  Closing the generator
-    early cancels the search.
     """
-    ctl = clingo.Control([f"--models={limit}", *options], logger=_logger)
-    _add_facts(ctl, fw)
-    for encoding in encodings:
-        ctl.load(str(encoding_path(encoding)))
-    ctl.add("base", [], f"{FACT_SIGNATURES}\n{extra}\n#show in/1.")
-    ctl.ground([("base", [])])
-    names = fw.names
-    with ctl.solve(yield_=True) as handle:
-        for model in handle:
-            yield frozenset(
-                names[s.arguments[0].number] for s in model.symbols(shown=True) if s.match("in", 1)
-            )
+
+    def __init__(
+        self, fw: AF, encodings: Sequence[str], *, extra: str = "", options: Sequence[str] = ()
+    ) -> None:
+        self.names = fw.names
+        self.control = clingo.Control(list(options), logger=_logger)
+        for encoding in encodings:
+            self.control.load(str(encoding_path(encoding)))
+        self.control.add("base", [], f"{facts(fw)}\n{FACT_SIGNATURES}\n{extra}\n{SHOW}")
+        self.control.ground([("base", [])])
+
+    def models(
+        self, include: Iterable[int] = (), exclude: Iterable[int] = (), limit: int = 0
+    ) -> Iterator[frozenset[str]]:
+        """Yield the ``in/1`` extension of every answer set (at most ``limit``; 0 = all)
+        with ``in(I)`` for ``I`` in ``include`` and not for ``I`` in ``exclude``
+        (assumptions).  With ``--enum-mode=brave``/``cautious`` each yielded model is
+        the current approximation; the last one is the consequence set.  Closing
+        the generator early cancels the search."""
+        assumptions = [(Function("in", [Number(i)]), True) for i in include]
+        assumptions += [(Function("in", [Number(i)]), False) for i in exclude]
+        self.control.configuration.solve.models = str(limit)
+        names = self.names
+        with self.control.solve(yield_=True, assumptions=assumptions) as handle:
+            for model in handle:
+                yield frozenset(names[s.number] for s in model.symbols(shown=True))
+
+    def forbid_subsets_of(self, members: Iterable[int]) -> None:
+        """Add the constraint ``E ⊄ P`` for ``P = members``: some ``in(I)``, ``I ∉ P``."""
+        keep = set(members)
+        atoms = self.control.symbolic_atoms
+        body = [
+            -atoms[Function("in", [Number(i)])].literal
+            for i in range(len(self.names))
+            if i not in keep and Function("in", [Number(i)]) in atoms
+        ]
+        with self.control.backend() as backend:
+            backend.add_rule([], body)
+
+
+def models(
+    fw: AF,
+    encodings: Sequence[str],
+    *,
+    extra: str = "",
+    options: Sequence[str] = (),
+    limit: int = 0,
+) -> Iterator[frozenset[str]]:
+    """``Program(fw, encodings, extra=extra, options=options).models(limit=limit)``:
+    one grounding, one enumeration."""
+    return Program(fw, encodings, extra=extra, options=options).models(limit=limit)

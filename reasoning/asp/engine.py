@@ -2,8 +2,9 @@
 
 Exposes the same :func:`grounded`, :func:`extensions` and :func:`find_extension`
 as :mod:`reasoning.native`; both inherit the tasks from
-:class:`reasoning.engine.Engine`.  Python only builds constraint text over
-argument indices, grounds, solves and maps models back (:mod:`.driver`).
+:class:`reasoning.engine.Engine`.  Python only grounds each program once,
+solves it under assumptions over argument indices (``include``/``exclude``)
+and maps models back (:mod:`.driver`).
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from collections.abc import Iterable, Iterator, Sequence
 
 import numpy as np
 
-from reasoning.asp.driver import models
+from reasoning.asp.driver import Program, models
 from reasoning.engine import SEARCH_MODES, Engine, Names
 from reasoning.framework import AF
 
@@ -38,15 +39,14 @@ esc_done(K) :- esc(K), in(X), not esc_member(K, X).
 
 
 def _indices(fw: AF, names: Iterable[str]) -> list[int]:
+    """Sorted positions of ``names`` in ``fw.names``."""
     index = fw.index
     return sorted(index[a] for a in names)
 
 
-def _constraints(
-    fw: AF, include: Names = frozenset(), exclude: Names = frozenset(), escape: Sequence[Names] = ()
-) -> str:
-    lines = [f":- not in({i})." for i in _indices(fw, include)]
-    lines += [f":- in({i})." for i in _indices(fw, exclude)]
+def _escape_rules(fw: AF, escape: Sequence[Names]) -> str:
+    """Facts and rules for ``E ⊄ P`` for every ``P`` in ``escape``."""
+    lines = []
     for k, p in enumerate(escape):
         lines.append(f"esc({k}).")
         lines += [f"esc_member({k}, {i})." for i in _indices(fw, p)]
@@ -86,10 +86,33 @@ class AspEngine(Engine):
         exclude: Names = frozenset(),
         escape: Sequence[Names] = (),
     ) -> Iterator[Names]:
+        """One grounding; ``include``/``exclude`` as assumptions, ``escape`` as rules."""
         assert mode in SEARCH_MODES and not (mode == "PR" and exclude)
         options = DOM_REC if mode == "PR" else ()
-        extra = _constraints(fw, include, exclude, escape)
-        return models(fw, PROGRAMS[mode], extra=extra, options=options)
+        program = Program(fw, PROGRAMS[mode], extra=_escape_rules(fw, escape), options=options)
+        return program.models(_indices(fw, include), _indices(fw, exclude))
+
+    def _preferred_avoiding(self, fw: AF, include: Names, exclude: Names) -> Names | None:
+        """The counter-example loop of the base class on one grounded program
+        (complete extensions with the preferred heuristic, domRec): each round asks,
+        under assumptions, for a ⊆-maximal complete ``C ⊇ include`` avoiding
+        ``exclude`` (``C = include`` in the first round), then for a preferred
+        ``P ⊇ C``; a ``P`` that meets ``exclude``
+        becomes the constraint ``E ⊄ P`` for the next rounds (Cegartix, Dvořák et
+        al. 2014; the constraint is closed under supersets, so the ⊆-maximal models
+        satisfying it are still preferred extensions)."""
+        program = Program(fw, [*PROGRAMS["CO"], "prf.lp"], options=DOM_REC)
+        inside, outside = _indices(fw, include), _indices(fw, exclude)
+        seed = inside  # first round: the first preferred P ⊇ include, often the answer
+        while True:
+            grown = next(program.models(seed, limit=1), None)
+            if grown is None or not grown & exclude:
+                return grown
+            program.forbid_subsets_of(_indices(fw, grown))
+            found = next(program.models(inside, outside, limit=1), None)
+            if found is None:
+                return None
+            seed = _indices(fw, found)
 
     def range_maximal(self, fw: AF, base: str) -> Iterator[Names]:
         """Two passes: domRec on ``in_range/1`` yields one extension per ⊆-maximal

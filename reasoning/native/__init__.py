@@ -1,4 +1,5 @@
-"""The native engine: numpy label propagation for GR, labelling search for the rest.
+"""The native engine: numpy label propagation for GR, labelling search for the rest
+(split into strongly connected pieces for CO, ST and PR, :mod:`.decompose`).
 
 Module-level :func:`grounded`, :func:`extensions` and :func:`find_extension`
 are bound to one :class:`NativeEngine`; :mod:`reasoning.asp.engine` exposes the
@@ -11,7 +12,7 @@ from collections.abc import Iterator, Sequence
 
 from reasoning.engine import SEARCH_MODES, Engine, Names
 from reasoning.framework import AF
-from reasoning.native import propagation
+from reasoning.native import decompose, propagation
 from reasoning.native.labelling import Graph, Search, bits
 
 
@@ -31,14 +32,30 @@ class NativeEngine(Engine):
         exclude: Names = frozenset(),
         escape: Sequence[Names] = (),
     ) -> Iterator[Names]:
+        """Complete, stable and preferred extensions piecewise
+        (:mod:`.decompose`) unless ``escape`` constraints (global ones) are given;
+        the other modes by one labelling search over the whole framework."""
         assert mode in SEARCH_MODES and not (mode == "PR" and exclude)
         index = fw.index
+        inside, outside = [index[a] for a in include], [index[a] for a in exclude]
+        if mode in decompose.DECOMPOSABLE and not escape:
+            return decompose.extensions(fw, mode, inside, outside)
         masks = [sum(1 << index[a] for a in p) for p in escape]
-        run = Search(Graph.of(fw), mode).run(
-            [index[a] for a in include], [index[a] for a in exclude], masks
-        )
-        for mask in run:
-            yield _names(fw, mask)
+        run = Search(Graph.of(fw), mode).run(inside, outside, masks)
+        return (_names(fw, mask) for mask in run)
+
+    def _preferred_avoiding(self, fw: AF, include: Names, exclude: Names) -> Names | None:
+        """The counter-example loop of the base class on ``AF↓U`` only, ``U`` the
+        upstream closure of ``include ∪ exclude``.  Preferred semantics is
+        directional (Baroni & Giacomin 2007, AIJ 171): the preferred extensions
+        of ``AF↓U`` are the restrictions to ``U`` of those of ``AF``.  So the loop's
+        answer ``P_U`` extends to a preferred ``P ⊇ P_U`` of ``AF``, and every such
+        ``P`` has ``P ∩ U = P_U`` (``P ∩ U`` is admissible in ``AF↓U``)."""
+        index = fw.index
+        seeds = [index[a] for a in include | exclude]
+        closed = decompose.upstream(len(fw.names), fw.src, fw.dst, seeds)
+        found = super()._preferred_avoiding(decompose.restrict(fw, closed), include, exclude)
+        return None if found is None else next(self.search(fw, "PR", found))
 
     def range_maximal(self, fw: AF, base: str) -> Iterator[Names]:
         """Enumerate all ``base``-extensions, group them by range and keep the groups

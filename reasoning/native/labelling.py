@@ -48,8 +48,12 @@ class Graph:
 
     @classmethod
     def of(cls, fw: AF) -> Graph:
-        n = len(fw.names)
-        return cls(n, _rows(fw.dst, fw.src, n), _rows(fw.src, fw.dst, n), _order(fw, n))
+        return cls.from_edges(len(fw.names), fw.src, fw.dst)
+
+    @classmethod
+    def from_edges(cls, n: int, src: np.ndarray, dst: np.ndarray) -> Graph:
+        """The graph on arguments ``0 … n-1`` with attacks ``src[k] → dst[k]``."""
+        return cls(n, _rows(dst, src, n), _rows(src, dst, n), _order(src, dst, n))
 
     def range_mask(self, in_mask: int) -> int:
         """Bitmask of ``S ∪ S⁺`` for ``S`` given as a bitmask."""
@@ -67,9 +71,9 @@ def _rows(key: np.ndarray, value: np.ndarray, n: int) -> tuple[tuple[int, ...], 
     return tuple(tuple(row.tolist()) for row in np.split(value[order], bounds)) if n else ()
 
 
-def _order(fw: AF, n: int) -> tuple[int, ...]:
-    outdeg = np.bincount(fw.src, minlength=n)
-    indeg = np.bincount(fw.dst, minlength=n)
+def _order(src: np.ndarray, dst: np.ndarray, n: int) -> tuple[int, ...]:
+    outdeg = np.bincount(src, minlength=n)
+    indeg = np.bincount(dst, minlength=n)
     return tuple(np.lexsort((np.arange(n), -(outdeg + 1) / (indeg + 1))).tolist())
 
 

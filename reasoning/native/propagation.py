@@ -7,9 +7,9 @@ keeps a counter of attackers not yet ``OUT``; an argument whose counter falls
 to zero becomes ``IN``.  The propagation runs in waves over CSR arrays: each
 wave takes the arguments that just became ``IN``, labels their targets
 ``OUT``, and decrements the counters of the targets of the new ``OUT``
-arguments, all with vectorised numpy operations.  Every edge is touched at
-most twice, so the total work is linear; the Python overhead is one loop
-iteration per wave (the depth of the propagation, not the number of arguments).
+arguments, with vectorised numpy operations while the frontier is wide and a
+plain worklist over the same CSR arrays when it is narrow.  Every edge is
+touched at most twice, so the total work is linear either way.
 """
 
 from __future__ import annotations
@@ -33,8 +33,53 @@ def _successors(indptr: np.ndarray, indices: np.ndarray, nodes: np.ndarray) -> n
     return indices[offsets + np.arange(total)]
 
 
+SEQUENTIAL = 256
+"""Frontiers smaller than this are propagated by a plain worklist (:func:`_few`):
+below it a vectorised wave costs more in numpy call overhead than the loop."""
+
+
+def _many(
+    frontier: np.ndarray, label: np.ndarray, pending: np.ndarray, csr: tuple[np.ndarray, ...]
+) -> np.ndarray:
+    """One vectorised wave: ``frontier`` becomes ``IN``, its ``UNDEC`` targets ``OUT``,
+    and the arguments whose last attacker not yet ``OUT`` just fell form the next
+    frontier."""
+    indptr, indices = csr
+    label[frontier] = IN
+    hit = _successors(indptr, indices, frontier)
+    new_out = np.unique(hit[label[hit] == UNDEC])
+    label[new_out] = OUT
+    relieved, times = np.unique(_successors(indptr, indices, new_out), return_counts=True)
+    pending[relieved] -= times
+    return relieved[(pending[relieved] == 0) & (label[relieved] == UNDEC)]
+
+
+def _few(frontier: list[int], label: memoryview, pending: memoryview, csr: tuple) -> list[int]:
+    """The same wave as :func:`_many`, one argument and one edge at a time, over
+    memoryviews of the same arrays (Python ints, no copies).  No argument of the
+    next frontier can turn ``OUT`` later in the wave: all its attackers are ``OUT``."""
+    indptr, indices = csr
+    following: list[int] = []
+    for x in frontier:
+        label[x] = IN
+    for x in frontier:
+        for y in indices[indptr[x] : indptr[x + 1]]:
+            if label[y] == UNDEC:
+                label[y] = OUT
+                for z in indices[indptr[y] : indptr[y + 1]]:
+                    pending[z] -= 1
+                    if not pending[z] and label[z] == UNDEC:
+                        following.append(z)
+    return following
+
+
 def grounded_labels(n: int, src: np.ndarray, dst: np.ndarray) -> np.ndarray:
-    """The grounded labelling as an ``int8`` array of ``UNDEC``/``IN``/``OUT`` per argument."""
+    """The grounded labelling as an ``int8`` array of ``UNDEC``/``IN``/``OUT`` per argument.
+
+    Wave by wave: a wide frontier by :func:`_many`, a narrow one by :func:`_few`,
+    so that deep, thin structures (long chains) cost ``O(1)`` Python steps per
+    argument rather than a dozen numpy calls each.
+    """
     label = np.zeros(n, np.int8)
     if n == 0:
         return label
@@ -43,16 +88,16 @@ def grounded_labels(n: int, src: np.ndarray, dst: np.ndarray) -> np.ndarray:
     indptr = np.zeros(n + 1, np.int64)
     np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
     pending = np.bincount(dst, minlength=n).astype(np.int64)  # attackers not yet OUT
+    arrays = (indptr, indices)
+    views = (memoryview(indptr), memoryview(indices))
+    label_view, pending_view = memoryview(label), memoryview(pending)
 
-    frontier = np.flatnonzero(pending == 0)
-    while frontier.size:
-        label[frontier] = IN
-        hit = _successors(indptr, indices, frontier)
-        new_out = np.unique(hit[label[hit] == UNDEC])
-        label[new_out] = OUT
-        relieved, times = np.unique(_successors(indptr, indices, new_out), return_counts=True)
-        pending[relieved] -= times
-        frontier = relieved[(pending[relieved] == 0) & (label[relieved] == UNDEC)]
+    frontier: np.ndarray | list[int] = np.flatnonzero(pending == 0)
+    while len(frontier):
+        if len(frontier) < SEQUENTIAL:
+            frontier = _few(list(frontier), label_view, pending_view, views)
+        else:
+            frontier = _many(np.asarray(frontier), label, pending, arrays)
     return label
 
 

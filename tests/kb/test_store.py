@@ -2,24 +2,12 @@
 
 from __future__ import annotations
 
-import sqlite3
-
 import pytest
 
 from kb.errors import DuplicateError, IntegrityError, NotFoundError, StaleRevisionError
 from kb.formats.document import ArgumentRecord, Document, RelationRecord
 from kb.store import KnowledgeBase
 from reasoning.framework import AF, BAF
-
-
-def content(url: str) -> dict[str, list[tuple]]:
-    """Every row of every table, for byte-for-byte content comparisons."""
-    path = url.removeprefix("sqlite:///")
-    con = sqlite3.connect(path)
-    tables = [r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type='table'")]
-    dump = {t: sorted(map(tuple, con.execute(f"SELECT * FROM {t}"))) for t in tables}
-    con.close()
-    return dump
 
 
 def small(kb: KnowledgeBase, name: str = "f") -> None:
@@ -68,14 +56,14 @@ def test_argument_structure_and_provenance_round_trip(kb):
         lambda kb: kb.undo(9999),
     ],
 )
-def test_refused_changes_change_nothing(kb, kb_url, op):
+def test_refused_changes_change_nothing(kb, content, op):
     small(kb)
     kb.create_framework("g")
     kb.add_argument("g", "x")
-    before = content(kb_url)
+    before = content()
     with pytest.raises((IntegrityError, NotFoundError)):
         op(kb)
-    assert content(kb_url) == before
+    assert content() == before
 
 
 def test_retracted_argument_cannot_be_attacked_and_takes_its_relations(kb):
@@ -87,9 +75,9 @@ def test_retracted_argument_cannot_be_attacked_and_takes_its_relations(kb):
     assert kb.integrity_problems() == []
 
 
-def test_failing_bulk_import_leaves_content_unchanged(kb, kb_url):
+def test_failing_bulk_import_leaves_content_unchanged(kb, content):
     small(kb)
-    before = content(kb_url)
+    before = content()
     args = [ArgumentRecord(str(i)) for i in range(5000)]
     rels = [RelationRecord("attack", str(i), str(i + 1)) for i in range(4999)]
     rels.append(RelationRecord("attack", "0", "missing"))
@@ -97,7 +85,7 @@ def test_failing_bulk_import_leaves_content_unchanged(kb, kb_url):
         kb.import_document(Document("big", args, rels))
     with pytest.raises(DuplicateError):
         kb.import_document(Document("f", [ArgumentRecord("a")]))
-    assert content(kb_url) == before
+    assert content() == before
 
 
 def test_bulk_import_collapses_duplicate_edges_and_links_to_existing(kb):
@@ -145,14 +133,14 @@ def test_undo_of_every_op_restores_the_previous_state(kb):
     assert kb.integrity_problems() == []
 
 
-def test_undo_refuses_when_a_restored_relation_lost_its_argument(kb, kb_url):
+def test_undo_refuses_when_a_restored_relation_lost_its_argument(kb, content):
     small(kb)
     tx = kb.retract_relation("f", "attack", "a", "b")
     kb.retract_argument("f", "b")
-    before = content(kb_url)
+    before = content()
     with pytest.raises(IntegrityError, match="no longer live"):
         kb.undo(tx)
-    assert content(kb_url) == before
+    assert content() == before
 
 
 def test_snapshot_at_a_revision_is_time_travel(kb):
@@ -212,8 +200,8 @@ def test_transaction_groups_operations(kb):
     assert len(kb.snapshot("f")) == 0
 
 
-def test_migrations_are_idempotent(kb_url):
+def test_migrations_are_idempotent(kb_url, content):
     KnowledgeBase(kb_url).close()
-    before = content(kb_url)
+    before = content()
     KnowledgeBase(kb_url).close()
-    assert content(kb_url) == before
+    assert content() == before

@@ -157,6 +157,32 @@ def test_grounded_200k_matches_reference() -> None:
     assert 0 < len(expected) < n
 
 
+@pytest.mark.parametrize("shape", ["chain", "chain-fan-chain", "odd-ring-tail"])
+def test_grounded_deep_structures_match_reference(shape: str) -> None:
+    """Deep, thin structures run through the worklist waves, wide parts through the
+    vectorised ones; both and their alternation must agree with the reference."""
+    rng = np.random.default_rng(11)
+    if shape == "chain":
+        n = 50_000
+        src, dst = np.arange(n - 1), np.arange(1, n)
+    elif shape == "chain-fan-chain":  # 3000-chain → 5000 leaves → 2-attack mesh → chain
+        chain = np.arange(3000)
+        fan = np.arange(3000, 8000)
+        tail = np.arange(8000, 11000)
+        n = 11000
+        src = np.concatenate(
+            [chain[:-1], np.full(fan.size, chain[-1]), rng.choice(fan, 2 * tail.size), tail[:-1]]
+        )
+        dst = np.concatenate([chain[1:], fan, np.repeat(tail[0], 2 * tail.size), tail[1:]])
+    else:  # a 3-cycle leaves a long attacked chain undecided
+        n = 20_000
+        src = np.concatenate([[0, 1, 2], np.arange(2, n - 1)])
+        dst = np.concatenate([[1, 2, 0], np.arange(3, n)])
+    fw = AF.from_indices([str(i) for i in range(n)], src, dst)
+    expected = _reference_grounded(n, fw.src, fw.dst)
+    assert grounded(fw) == frozenset(str(i) for i in expected)
+
+
 def test_bipolar_codes_are_delegated() -> None:
     """Codes of ``reasoning.bipolar.BIPOLAR_SEMANTICS`` go to ``bipolar_extensions``;
     SE/DC/DS/CE then read its list."""

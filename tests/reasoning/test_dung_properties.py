@@ -38,6 +38,33 @@ def afs(draw: st.DrawFn, max_args: int = 12) -> AF:
     return AF(names, [(names[a], names[b]) for a, b in attacks])
 
 
+@st.composite
+def layered_afs(draw: st.DrawFn, max_args: int = 12) -> AF:
+    """Blocks of 1–4 arguments with random attacks (and a planted cycle) inside and
+    attacks between blocks only from an earlier block to a later one: frameworks
+    with a non-trivial condensation (chains and trees of strongly connected
+    components, disconnected parts) for the SCC-recursive native search."""
+    sizes = draw(st.lists(st.integers(1, 4), min_size=1, max_size=6))
+    blocks: list[list[int]] = []
+    n = 0
+    for size in sizes:
+        size = min(size, max_args - n)
+        if size > 0:
+            blocks.append(list(range(n, n + size)))
+            n += size
+    attacks: set[tuple[int, int]] = set()
+    for block in blocks:
+        member = st.sampled_from(block)
+        attacks.update(draw(st.sets(st.tuples(member, member), max_size=2 * len(block))))
+        if len(block) > 1 and draw(st.booleans()):
+            attacks.update(zip(block, block[1:] + block[:1], strict=True))
+    for i, later in enumerate(blocks[1:], start=1):
+        earlier = st.sampled_from([a for block in blocks[:i] for a in block])
+        attacks.update(draw(st.sets(st.tuples(earlier, st.sampled_from(later)), max_size=3)))
+    names = [f"x{p}" for p in draw(st.permutations(range(n)))]
+    return AF(names, [(names[a], names[b]) for a, b in attacks])
+
+
 def check_tasks(fw: AF, engine: str, arguments: list[str]) -> None:
     """EE, CE and SE for every semantics and DC/DS of ``arguments`` against the oracle."""
     for sem in SEMANTICS:
@@ -62,6 +89,14 @@ def test_native_matches_oracle(fw: AF, data: st.DataObject) -> None:
     args = sorted(fw.names)
     some = data.draw(st.lists(st.sampled_from(args), max_size=4, unique=True)) if args else []
     check_tasks(fw, "native", some)
+
+
+@settings(max_examples=300, deadline=None)
+@given(fw=layered_afs())
+def test_native_matches_oracle_on_layered_frameworks(fw: AF) -> None:
+    """Every task for every argument: the pieces, their order, the conditioning on
+    outside labels and the upstream closures of the constrained arguments."""
+    check_tasks(fw, "native", sorted(fw.names))
 
 
 @settings(max_examples=100, deadline=None)
@@ -93,3 +128,27 @@ def test_every_argument_of_dense_frameworks(sem: str) -> None:
         for a in names:
             assert accepted(fw, a, sem) == any(a in e for e in expected)
             assert accepted(fw, a, sem, "skeptical") == all(a in e for e in expected)
+
+
+@settings(max_examples=60, deadline=None)
+@given(fw=afs(max_args=8), data=st.data())
+def test_search_constraints_match_oracle(fw: AF, data: st.DataObject) -> None:
+    """``Engine.search`` with ``include``/``exclude``/``escape`` on both engines: the
+    oracle's extensions filtered by the same constraints (the escape sets are
+    drawn preferred extensions, as in the counter-example loop)."""
+    from reasoning import native
+    from reasoning.asp import engine as asp
+
+    args = sorted(fw.names)
+    pick = st.frozensets(st.sampled_from(args), max_size=2) if args else st.just(frozenset())
+    include, exclude = data.draw(pick), data.draw(pick)
+    escape = data.draw(st.lists(st.sampled_from(oracle.extensions(fw, "PR")), max_size=2))
+    for mode in ("CO", "ST"):
+        expected = {
+            e
+            for e in oracle.extensions(fw, mode)
+            if include <= e and not e & exclude and all(not e <= p for p in escape)
+        }
+        for engine in (native.ENGINE, asp.ENGINE):
+            found = list(engine.search(fw, mode, include, exclude, escape))
+            assert len(found) == len(set(found)) and set(found) == expected, (engine.name, mode)

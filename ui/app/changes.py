@@ -103,9 +103,7 @@ class RetractRelation:
 
     def apply(self, doc: Document) -> Document:
         gone = (self.kind, self.src, self.dst)
-        return replace(
-            doc, relations=[r for r in doc.relations if (r.kind, r.src, r.dst) != gone]
-        )
+        return replace(doc, relations=[r for r in doc.relations if (r.kind, r.src, r.dst) != gone])
 
     def perform(self, target: KnowledgeBase | Transaction, framework: str, **meta: Any) -> Any:
         return target.retract_relation(framework, self.kind, self.src, self.dst, **meta)

@@ -26,6 +26,8 @@ ATTACK_COLOUR = "#c62828"
 SUPPORT_COLOUR = "#2e7d32"
 PRESET_LAYOUT = {"name": "preset", "fit": True, "padding": 20, "animate": False}
 MAX_DOT_NODES = 80
+FULL_VIEW_LIMIT = 2_000
+"""Above this many arguments the Graph page draws only the focus view."""
 
 
 def _relations(fw: AF) -> Iterable[tuple[str, str, str]]:
@@ -46,16 +48,50 @@ def focus_nodes(fw: AF, centre: str, radius: int) -> set[str]:
     return set(nx.ego_graph(_undirected(fw), centre, radius=radius))
 
 
-def layout(fw: AF, nodes: Collection[str] | None = None) -> dict[str, tuple[float, float]]:
-    """Pixel positions for ``nodes`` (default: every argument) by a seeded spring layout."""
+Positions = dict[str, tuple[float, float]]
+REUSE_FRACTION = 0.8
+"""Reuse an earlier layout when it already places this share of the nodes."""
+
+
+def layout(
+    fw: AF, nodes: Collection[str] | None = None, previous: Mapping[str, tuple] | None = None
+) -> Positions:
+    """Pixel positions for ``nodes`` (default: every argument).
+
+    With ``previous`` positions (of an earlier revision) covering most nodes, those
+    stay where they were and each new node goes to the centre of its placed
+    neighbours (or beside the drawing when it has none), so an edit does not move
+    the picture and costs no new layout.  Otherwise: networkx's seeded spring
+    layout (Fruchterman & Reingold 1991).
+    """
     g = _undirected(fw)
     if nodes is not None:
         g = g.subgraph(nodes)
     if not g:
         return {}
-    scale = max(120.0, 45.0 * math.sqrt(len(g)))
+    kept = {n: previous[n] for n in g if n in previous} if previous else {}
+    if len(kept) >= REUSE_FRACTION * len(g):
+        return _extend(g, kept)
+    scale = max(150.0, 80.0 * math.sqrt(len(g)))
     pos = nx.spring_layout(g, seed=0, scale=scale)
     return {n: (float(x), float(y)) for n, (x, y) in pos.items()}
+
+
+def _extend(g: nx.Graph, kept: Mapping[str, tuple[float, float]]) -> Positions:
+    """``kept`` plus a position for every other node of ``g`` (see :func:`layout`)."""
+    pos = dict(kept)
+    xs = [x for x, _ in kept.values()]
+    ys = [y for _, y in kept.values()]
+    right, top, step = max(xs), min(ys), 60.0
+    for i, n in enumerate(sorted(set(g) - set(kept))):
+        placed = [pos[m] for m in g[n] if m in pos]
+        if placed:
+            x = sum(p[0] for p in placed) / len(placed) + step / 2
+            y = sum(p[1] for p in placed) / len(placed) + step / 2
+        else:
+            x, y = right + step, top + i * step
+        pos[n] = (x, y)
+    return pos
 
 
 def matches(record: ArgumentRecord, sources: Collection[str], text: str) -> bool:
@@ -63,6 +99,22 @@ def matches(record: ArgumentRecord, sources: Collection[str], text: str) -> bool
     needle = text.strip().lower()
     haystack = f"{record.name} {record.label or ''}".lower()
     return record.source in sources and needle in haystack
+
+
+def rule_text(record: ArgumentRecord) -> str | None:
+    """``premises → conclusion`` of a structured (learner) argument, else ``None``."""
+    if not record.conclusion:
+        return None
+    return f"{', '.join(record.premises) or '⊤'} → {record.conclusion}"
+
+
+def _node_data(record: ArgumentRecord, status: str) -> dict[str, str]:
+    """What the graph shows about an argument (its info panel lists these fields)."""
+    data = {"id": record.name, "label": status, "name": record.display, "source": record.source}
+    rule = rule_text(record)
+    if rule:
+        data["rule"] = rule
+    return data
 
 
 def elements(
@@ -77,12 +129,7 @@ def elements(
     shown = {n for n in visible if n in positions}
     nodes = [
         {
-            "data": {
-                "id": n,
-                "label": status[n],
-                "name": records[n].display,
-                "source": records[n].source,
-            },
+            "data": _node_data(records[n], status[n]),
             "position": {"x": positions[n][0], "y": positions[n][1]},
         }
         for n in fw.names
@@ -112,9 +159,10 @@ def node_styles() -> list[NodeStyle]:
 
 def edge_styles() -> list[EdgeStyle]:
     """Attacks solid red, supports dashed green, both with arrows."""
+    # labeled=None: st-link-analysis 0.4 warns about its deprecated flag for any non-None value
     return [
-        EdgeStyle("attack", ATTACK_COLOUR, directed=True),
-        DashedEdgeStyle("support", SUPPORT_COLOUR, directed=True),
+        EdgeStyle("attack", ATTACK_COLOUR, labeled=None, directed=True),
+        DashedEdgeStyle("support", SUPPORT_COLOUR, labeled=None, directed=True),
     ]
 
 
@@ -122,12 +170,14 @@ def edge_styles() -> list[EdgeStyle]:
 
 
 def _q(text: str) -> str:
-    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    """``text`` as a DOT string (line breaks become DOT's ``\\n``)."""
+    escaped = text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
+    return f'"{escaped}"'
 
 
 def _dot(lines: list[str]) -> str:
-    head = 'digraph why {\n  rankdir=TB;\n  node [shape=box, style="rounded,filled", fontname=Helvetica];'
-    return "\n".join([head, *lines, "}"])
+    node = '  node [shape=box, style="rounded,filled", fontname=Helvetica];'
+    return "\n".join(["digraph why {", "  rankdir=TB;", node, *lines, "}"])
 
 
 def _dispute_tree(tree: dict[str, Any]) -> list[str]:
@@ -137,16 +187,16 @@ def _dispute_tree(tree: dict[str, Any]) -> list[str]:
     def visit(node: dict[str, Any]) -> str:
         me = f"n{len(lines)}"
         mark = " (see above)" if node.get("see_above") else ""
-        label = f"P: {node['proponent']}\\nround {node['round']}{mark}"
-        lines.append(f"  {me} [label={_q(label)}, fillcolor=\"#c8e6c9\"];")
+        label = f"P: {node['proponent']}\nround {node['round']}{mark}"
+        lines.append(f'  {me} [label={_q(label)}, fillcolor="#c8e6c9"];')
         for attack in node.get("attacks", ()):
             if len(lines) >= MAX_DOT_NODES:
                 break
             opp = f"n{len(lines)}"
-            lines.append(f"  {opp} [label={_q('O: ' + attack['opponent'])}, fillcolor=\"#ffcdd2\"];")
-            lines.append(f"  {opp} -> {me} [label=attacks, color=\"{ATTACK_COLOUR}\"];")
+            lines.append(f'  {opp} [label={_q("O: " + attack["opponent"])}, fillcolor="#ffcdd2"];')
+            lines.append(f'  {opp} -> {me} [label=attacks, color="{ATTACK_COLOUR}"];')
             child = visit(attack["defeated_by"])
-            lines.append(f"  {child} -> {opp} [label=defeats, color=\"{SUPPORT_COLOUR}\"];")
+            lines.append(f'  {child} -> {opp} [label=defeats, color="{SUPPORT_COLOUR}"];')
         return me
 
     visit(tree)
@@ -162,11 +212,11 @@ def _refutation(root: Node) -> list[str]:
         members = "{" + ", ".join(node["set"]) + "}"
         if "conflict" in node:
             x, y = node["conflict"]
-            text, fill = f"{members}\\nconflict: {x} attacks {y}", "#ffcdd2"
+            text, fill = f"{members}\nconflict: {x} attacks {y}", "#ffcdd2"
         else:
             what = "attacks the set" if node["rule"] == "defend" else "must be in or attacked"
-            text, fill = f"{members}\\n{node['pivot']} {what}", "#fff9c4"
-        lines.append(f"  {me} [label={_q(text)}, fillcolor=\"{fill}\"];")
+            text, fill = f"{members}\n{node['pivot']} {what}", "#fff9c4"
+        lines.append(f'  {me} [label={_q(text)}, fillcolor="{fill}"];')
         for branch, child in node.get("branches", {}).items():
             if len(lines) >= MAX_DOT_NODES:
                 break
@@ -186,12 +236,12 @@ def _neighbourhood(fw: AF, argument: str, members: frozenset[str]) -> list[str]:
     for n in nodes:
         fill = "#c8e6c9" if n in members else "#ffcdd2"
         width = 3 if n == argument else 1
-        lines.append(f"  {_q(n)} [fillcolor=\"{fill}\", penwidth={width}];")
+        lines.append(f'  {_q(n)} [fillcolor="{fill}", penwidth={width}];')
     for kind, a, b in _relations(fw):
         if a in shown and b in shown:
             colour = ATTACK_COLOUR if kind == "attack" else SUPPORT_COLOUR
             style = "solid" if kind == "attack" else "dashed"
-            lines.append(f"  {_q(a)} -> {_q(b)} [color=\"{colour}\", style={style}];")
+            lines.append(f'  {_q(a)} -> {_q(b)} [color="{colour}", style={style}];')
     return lines
 
 

@@ -1,7 +1,9 @@
 """Entry point of the Streamlit app: ``streamlit run ui/app/main.py`` (or ``seewhy ui``).
 
 The sidebar (KB, framework, the expert's name) is shared by every page; the
-pages themselves live in ``ui/app/pages/``.
+pages themselves live in ``ui/app/views/`` (not ``pages/``: Streamlit treats a
+``pages/`` folder next to the entry point as old-style pages, and AppTest then
+runs a page without this script).
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ import streamlit as st
 
 from ui.app import session
 
-PAGES_DIR = Path(__file__).parent / "pages"
+VIEWS = Path(__file__).parent / "views"
 PAGES = (
     ("graph.py", "Graph", ":material/hub:"),
     ("why.py", "Why", ":material/help:"),
@@ -23,8 +25,5 @@ PAGES = (
 )
 
 st.set_page_config(page_title="seewhy", page_icon=":material/hub:", layout="wide")
-navigation = st.navigation(
-    [st.Page(PAGES_DIR / file, title=title, icon=icon) for file, title, icon in PAGES]
-)
 session.sidebar()
-navigation.run()
+st.navigation([st.Page(VIEWS / file, title=title, icon=icon) for file, title, icon in PAGES]).run()

@@ -2,32 +2,37 @@
 the expert's name, and cached snapshots and statuses keyed by revision.
 
 The KB URL is ``$SEEWHY_KB`` (set by ``seewhy ui --kb URL``), else the CLI's
-default, so the app and the CLI work on the same knowledge base.  Snapshots and
-statuses are cached per ``(url, framework, revision)``: a revision is
-immutable, so a cache entry never goes stale, and a write (which makes a new
-revision) is seen on the next rerun.
+default, so the app and the CLI work on the same knowledge base.  Snapshots,
+records, statuses, explanations and exports are cached per ``(url, framework,
+revision)``: a revision is immutable, so a cache entry never goes stale, and a
+write (which makes a new revision) is seen on the next rerun.  Layouts are kept
+per view and carried from one revision to the next (:func:`layout_at`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import Any
 
 import streamlit as st
 
+from kb import formats
 from kb.engine import resolve_url
 from kb.errors import KBError, StaleRevisionError
 from kb.formats import FormatError
+from kb.formats.document import ArgumentRecord
 from kb.store import KnowledgeBase, default_actor
 from reasoning import AF, FrameworkError
 from reasoning.explain import Explanation, ExplanationError, explain
-from kb.formats.document import ArgumentRecord
 from ui.app import graph_view
+from ui.app.graph_view import Positions
 from ui.app.status import statuses
 
 FRAMEWORK_KEY = "framework"
 ACTOR_KEY = "actor"
 SELECT_KEY = "select_framework"
+FLASH_KEY = "flash"
 SELECTED_KEY = "selected_argument"
 """The argument last tapped on the Graph page; the Why page starts from it."""
 
@@ -79,20 +84,29 @@ def records_at(framework: str, revision: int) -> dict[str, ArgumentRecord]:
     return _records(kb_url(), framework, revision)
 
 
-@st.cache_data(max_entries=16, show_spinner="Laying out the graph…")
-def _layout(
-    url: str, framework: str, revision: int, focus: str | None, radius: int
-) -> dict[str, tuple[float, float]]:
-    fw = _snapshot(url, framework, revision)
-    nodes = None if focus is None else graph_view.focus_nodes(fw, focus, radius)
-    return graph_view.layout(fw, nodes)
+@st.cache_resource(max_entries=64, show_spinner=False)
+def _layouts(url: str, framework: str, focus: str | None, radius: int) -> dict[str, Any]:
+    """The last layout drawn of one view: ``{"revision": r, "positions": {...}}``."""
+    return {}
 
 
-def layout_at(
-    framework: str, revision: int, focus: str | None, radius: int
-) -> dict[str, tuple[float, float]]:
-    """Positions of the whole framework, or of the neighbourhood of ``focus``."""
-    return _layout(kb_url(), framework, revision, focus, radius)
+def layout_at(framework: str, revision: int, focus: str | None, radius: int) -> Positions:
+    """Positions of the whole framework, or of the neighbourhood of ``focus``, at
+    ``revision``; built from the view's previous layout when there is one (see
+    :func:`ui.app.graph_view.layout`), so that an edit does not redraw the picture."""
+    memo = _layouts(kb_url(), framework, focus, radius)
+    if memo.get("revision") != revision:
+        fw = snapshot(framework, revision)
+        nodes = None if focus is None else graph_view.focus_nodes(fw, focus, radius)
+        with st.spinner("Laying out the graph…"):
+            memo["positions"] = graph_view.layout(fw, nodes, memo.get("positions"))
+        memo["revision"] = revision
+    return memo["positions"]
+
+
+def forget_layout(framework: str, focus: str | None, radius: int) -> None:
+    """Drop the view's layout so that the next one is computed from scratch."""
+    _layouts(kb_url(), framework, focus, radius).clear()
 
 
 @st.cache_data(max_entries=64, show_spinner="Explaining…")
@@ -107,6 +121,17 @@ def explanation_at(
 ) -> Explanation:
     """Why ``argument`` is (not) accepted at ``revision`` (see :func:`reasoning.explain`)."""
     return _explanation(kb_url(), framework, revision, argument, semantics, mode)
+
+
+@st.cache_data(max_entries=32, show_spinner=False)
+def _exported(url: str, framework: str, revision: int, fmt: str) -> str:
+    return formats.write(knowledge_base(url).export_document(framework, revision), fmt)
+
+
+def exported_at(framework: str, revision: int, fmt: str) -> str:
+    """The framework at ``revision`` written in format ``fmt`` (raises ``FormatError``
+    when the format cannot express it)."""
+    return _exported(kb_url(), framework, revision, fmt)
 
 
 def sidebar() -> None:
@@ -139,12 +164,24 @@ def actor() -> str:
     return st.session_state.get(ACTOR_KEY) or default_actor()
 
 
+def flash(message: str) -> None:
+    """Show ``message`` as a success after the next rerun (see :func:`show_flash`)."""
+    st.session_state[FLASH_KEY] = message
+
+
+def show_flash() -> None:
+    """Show the message left by :func:`flash`, once."""
+    message = st.session_state.pop(FLASH_KEY, None)
+    if message:
+        st.success(message, icon=":material/check_circle:")
+
+
 @contextmanager
 def refusals() -> Iterator[None]:
     """Show a refused action (KB, format, framework, explanation errors) as a message."""
     try:
         yield
     except StaleRevisionError as exc:
-        st.error(f"Not saved: {exc}.", icon="🔄")
+        st.error(f"Not saved: {exc}.", icon=":material/sync_problem:")
     except (KBError, FormatError, FrameworkError, ExplanationError) as exc:
-        st.error(f"Refused: {exc}", icon="🚫")
+        st.error(f"Refused: {exc}", icon=":material/block:")

@@ -45,17 +45,14 @@ def statuses(fw: AF, semantics: str) -> dict[str, str]:
     if semantics == "GR":
         inside = grounded(fw)
         beaten = {b for a, b in fw.attacks if a in inside}
-        return {
-            a: "in" if a in inside else "out" if a in beaten else "undecided" for a in fw.names
-        }
+        return {a: "in" if a in inside else "out" if a in beaten else "undecided" for a in fw.names}
     exts = extensions(fw, semantics)
     if not exts:
         return dict.fromkeys(fw.names, "no extension")
     every = frozenset.intersection(*exts)
     some = frozenset.union(*exts)
     return {
-        a: "skeptical" if a in every else "credulous" if a in some else "rejected"
-        for a in fw.names
+        a: "skeptical" if a in every else "credulous" if a in some else "rejected" for a in fw.names
     }
 
 
@@ -73,6 +70,4 @@ def status_diff(before: AF, after: AF, semantics: str) -> list[StatusChange]:
     in the order of ``before`` followed by the arguments new in ``after``."""
     old, new = statuses(before, semantics), statuses(after, semantics)
     names = list(old) + [a for a in new if a not in old]
-    return [
-        StatusChange(a, old.get(a), new.get(a)) for a in names if old.get(a) != new.get(a)
-    ]
+    return [StatusChange(a, old.get(a), new.get(a)) for a in names if old.get(a) != new.get(a)]

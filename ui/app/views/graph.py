@@ -10,8 +10,6 @@ from kb.formats.document import SOURCES
 from ui.app import graph_view, session
 from ui.app.status import GROUNDED_STATUSES, MULTI_STATUSES, semantics_for
 
-FULL_VIEW_LIMIT = 2_000
-"""Above this many arguments the page draws only the focus view."""
 COMPONENT_KEY = "graph_component"
 
 
@@ -43,7 +41,7 @@ def render() -> None:
     for column, label in zip(counts, labels, strict=True):
         column.metric(label, sum(s == label for s in status.values()))
 
-    large = len(fw) > FULL_VIEW_LIMIT
+    large = len(fw) > graph_view.FULL_VIEW_LIMIT
     with st.expander("Focus view", expanded=large):
         if large:
             st.caption(f"{len(fw)} arguments: showing the neighbourhood of one argument.")
@@ -56,6 +54,8 @@ def render() -> None:
             placeholder="whole framework",
         )
         radius = f2.number_input("Radius", min_value=1, max_value=6, value=2, key="graph_radius")
+    if st.button("Re-layout", help="Lay the graph out afresh", key="graph_relayout"):
+        session.forget_layout(framework, focus, int(radius))
     positions = session.layout_at(framework, revision, focus, int(radius))
     visible = [n for n in fw.names if graph_view.matches(records[n], sources, text)]
     elements = graph_view.elements(fw, positions, status, records, visible)
@@ -76,9 +76,11 @@ def render() -> None:
     selected = st.session_state.get(session.SELECTED_KEY)
     if selected in records:
         record = records[selected]
-        rule = f" — {', '.join(record.premises)} → {record.conclusion}" if record.conclusion else ""
+        rule = graph_view.rule_text(record)
         st.markdown(
-            f"**Selected:** `{selected}` ({record.display}){rule} · source {record.source} · "
+            f"**Selected:** `{selected}` ({record.display})"
+            + (f" — {rule}" if rule else "")
+            + f" · source {record.source} · "
             f"status **{status[selected]}** under {semantics}. Ask why on the Why page."
         )
 

@@ -36,12 +36,9 @@ def render() -> None:
         "Semantics", EXPLAINED_ORDER, index=EXPLAINED_ORDER.index("GR"), key="why_semantics"
     )
     mode = c3.radio("Mode", sorted(MODES), horizontal=True, key="why_mode")
-    record = records[argument]
-    if record.conclusion:
-        st.markdown(
-            f"**Rule** ({record.source}): {', '.join(record.premises) or '⊤'} → "
-            f"`{record.conclusion}`"
-        )
+    rule = graph_view.rule_text(records[argument])
+    if rule:
+        st.markdown(f"**Rule** ({records[argument].source}): {rule}")
     with session.refusals():
         explanation = session.explanation_at(framework, revision, argument, semantics, mode)
         verdict = "accepted" if explanation.accepted else "not accepted"

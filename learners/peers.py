@@ -1,0 +1,89 @@
+"""Peers that see the same streams as ABL/AABL (thesis §2.5.3), behind one interface.
+
+river online classifiers — Hoeffding tree (``ht``), Hoeffding adaptive tree
+(``hat``), adaptive random forest (``arf``), one-hot + multinomial (``nb``) and
+Bernoulli (``bnb``) naive Bayes, one-hot + k-NN (``knn``) — learn
+``(x, best behaviour)`` after every attempt, like the argumentation learners.
+
+``bandit`` is river's contextual :class:`river.bandit.LinUCBDisjoint` on the
+one-hot context.  It pulls one of the labels seen so far and is updated with
+reward 1 for a success, 0 for a failure; after a failure it is also updated
+with the best action and reward 1, "the same procedure as ABL" (§2.5.3).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from river import bandit, forest, naive_bayes, neighbors, preprocessing, tree
+
+from learners.base import Guess, Instance, item
+
+
+def _onehot(x: Instance) -> dict[str, float]:
+    return {item(f, v): 1.0 for f, v in x.items()}
+
+
+class RiverPeer:
+    """A river classifier as a learner (``predict_one`` may be ``None`` at first)."""
+
+    def __init__(self, model) -> None:
+        self.model = model
+
+    def learn_one(self, x: Instance, y: str) -> None:
+        self.model.learn_one(dict(x), y)
+
+    def predict_one(self, x: Instance) -> str | None:
+        return self.model.predict_one(dict(x))
+
+    def predict_ranked(self, x: Instance) -> Guess:
+        y = self.predict_one(x)
+        return Guess() if y is None else Guess(first=(y,), choice=y, source="first")
+
+
+class BanditPeer:
+    """LinUCB (disjoint) over the labels seen so far, updated as in §2.5.3."""
+
+    def __init__(self, seed: int | None = None) -> None:
+        self.policy = bandit.LinUCBDisjoint(seed=seed)
+        self.arms: list[str] = []
+        self._last: tuple[dict, str] | None = None
+
+    def predict_one(self, x: Instance) -> str | None:
+        if not self.arms:
+            return None
+        ctx = _onehot(x)
+        arm = self.policy.pull(self.arms, context=ctx)
+        self._last = (ctx, arm)
+        return arm
+
+    def predict_ranked(self, x: Instance) -> Guess:
+        y = self.predict_one(x)
+        return Guess() if y is None else Guess(first=(y,), choice=y, source="first")
+
+    def learn_one(self, x: Instance, y: str) -> None:
+        ctx = _onehot(x)
+        if self._last is not None and self._last[0] == ctx:
+            pulled = self._last[1]
+            self.policy.update(pulled, ctx, 1.0 if pulled == y else 0.0)
+            if pulled == y:
+                return
+        if y not in self.arms:
+            self.arms.append(y)
+        self.policy.update(y, ctx, 1.0)
+
+
+def _pipe(model) -> RiverPeer:
+    return RiverPeer(preprocessing.OneHotEncoder() | model)
+
+
+PEERS: dict[str, Callable[[int], object]] = {
+    "ht": lambda seed: RiverPeer(tree.HoeffdingTreeClassifier()),
+    "hat": lambda seed: RiverPeer(tree.HoeffdingAdaptiveTreeClassifier(seed=seed)),
+    "arf": lambda seed: RiverPeer(forest.ARFClassifier(seed=seed)),
+    "nb": lambda seed: _pipe(naive_bayes.MultinomialNB()),
+    "bnb": lambda seed: _pipe(naive_bayes.BernoulliNB()),
+    "knn": lambda seed: _pipe(neighbors.KNNClassifier()),
+    "bandit": lambda seed: BanditPeer(seed=seed),
+}
+"""Method name → factory taking the run's seed."""

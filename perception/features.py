@@ -1,0 +1,63 @@
+"""The feature layer of thesis §4.3.1: keypoints, normals and spin images of one view,
+plus the GOOD global descriptor used by the GOOD peer.
+
+The thesis's voxel size (VS = 0.01–0.04 m) and support length (SL =
+0.03–0.15 m, Table 4.1) are for table-top objects 5–30 cm across; the synthetic
+categories here span 0.1–1.2 m, so both are set per view as fractions of the
+view's extent (:func:`view_extent`). The defaults equal VS = 0.01 m, SL = 0.05 m on
+a 20 cm object.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from perception.good import good_descriptor
+from perception.keypoints import estimate_normals, view_extent, voxel_keypoints
+from perception.spin_image import spin_images
+
+
+@dataclass(frozen=True)
+class DescriptorConfig:
+    """Feature-layer parameters (relative sizes are fractions of the view extent)."""
+
+    voxel: float = 0.05
+    support: float = 0.25
+    image_width: int = 8
+    support_angle_cos: float = 0.0
+    normal_k: int = 12
+    good_bins: int = 15
+
+
+def view_spin_images(
+    points: np.ndarray, config: DescriptorConfig = DescriptorConfig()
+) -> np.ndarray:
+    """Spin images at the voxel-grid keypoints of one view (§4.3.1), computed on
+    the original cloud: array (n_keypoints, (w+1)(2w+1))."""
+    diag = view_extent(points)
+    normals = estimate_normals(points, config.normal_k)
+    keys = voxel_keypoints(points, config.voxel * diag)
+    return spin_images(
+        points,
+        normals,
+        keys,
+        config.support * diag,
+        config.image_width,
+        config.support_angle_cos,
+        tree=cKDTree(points),
+    )
+
+
+@dataclass(frozen=True)
+class Features:
+    """What the learners see of one view: its bag of visual words and its GOOD vector."""
+
+    bow: np.ndarray
+    good: np.ndarray
+
+
+def view_good(points: np.ndarray, config: DescriptorConfig = DescriptorConfig()) -> np.ndarray:
+    return good_descriptor(points, config.good_bins)

@@ -1,0 +1,266 @@
+"""Online variational inference for the HDP (Wang, Paisley & Blei 2011; thesis §4.3.4).
+
+Notation follows the thesis: corpus-level truncation ``K`` (topics
+φ_k ~ Dir(λ_k), top-level sticks β'_k ~ Beta(u_k, v_k)), document-level
+truncation ``T`` (document sticks π'_jt ~ Beta(a_jt, b_jt), indicators
+c_jt ~ Mult(ϕ_jt) over the K topics, word assignments z_jn ~ Mult(ζ_jn) over
+the T document atoms), Eq. 4.1–4.2.
+
+:func:`doc_e_step` is the document-level coordinate ascent of Wang et al.
+(their ``doc_e_step``), vectorised over a batch axis whose entries may be
+different documents under one model (a chunk) or one document under several
+models (asking every category at once). :meth:`OnlineHDP.update` applies the
+natural-gradient step of Eq. 4.5–4.10 with ρ = (τ0 + t0)^−κ (Algorithm 4.1).
+
+Choices where the thesis is silent or ambiguous (written down here):
+
+* Eq. 4.7 prints "λ" as the prior of v_k; in Wang et al. it is the top-level
+  concentration γ, which is used here.
+* λ is stored including η (Eq. 4.5's form), so E[log φ_kw] = ψ(λ_kw) − ψ(Σ_w λ_kw).
+* u, v are kept through the smoothed expected topic counts ``m`` of Wang et
+  al.'s code: u = 1 + m_{1:K−1}, v = γ + Σ_{l>k} m_l; updating m by
+  m ← (1−ρ) m + ρ |c| Σ_t ϕ_t is algebraically Eq. 4.6–4.7 with 4.9–4.10 and
+  lets the topics be re-sorted by size after each step, as Wang et al. do.
+  The sticks start at their prior (m = 0) and λ at a random Gamma draw.
+* The document bound is Wang et al.'s, with the ζ entropy weighted by word
+  counts (their code sums it over distinct words only).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.special import gammaln, psi
+
+Doc = tuple[np.ndarray, np.ndarray]  # (word ids, counts)
+
+
+def expect_log_sticks(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """E[log σ_k(π')] for stick-breaking weights with Beta(a, b) sticks; a, b
+    have shape (..., n−1); returns (..., n) (the last stick takes the rest)."""
+    dig = psi(a + b)
+    elog_w = psi(a) - dig
+    elog_1mw = psi(b) - dig
+    out = np.zeros(a.shape[:-1] + (a.shape[-1] + 1,))
+    out[..., :-1] = elog_w
+    out[..., 1:] += np.cumsum(elog_1mw, axis=-1)
+    return out
+
+
+def _log_normalize(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(log softmax, softmax) over the last axis."""
+    shifted = x - x.max(axis=-1, keepdims=True)
+    e = np.exp(shifted)
+    total = e.sum(axis=-1, keepdims=True)
+    return shifted - np.log(total), e / total
+
+
+@dataclass
+class EStep:
+    """Document-level variational parameters for a batch of B documents:
+    ``var_phi`` ϕ (B, T, K), ``phi`` ζ (B, N, T), the bound (B,) and the
+    iterations each document took (B,)."""
+
+    var_phi: np.ndarray
+    phi: np.ndarray
+    bound: np.ndarray
+    iterations: np.ndarray
+
+
+def doc_e_step(
+    elog_beta_doc: np.ndarray,
+    elog_sticks: np.ndarray,
+    counts: np.ndarray,
+    alpha: float,
+    T: int,
+    max_iter: int = 100,
+    var_converge: float = 1e-4,
+) -> EStep:
+    """Coordinate ascent on (a_j, b_j, ϕ_j, ζ_j) for a batch (Wang et al. 2011, §3;
+    thesis Algorithm 4.1 step 2).
+
+    ``elog_beta_doc``: E[log φ_k,w_jn] of shape (B, K, N); ``elog_sticks``:
+    E[log β_k] of shape (B, K) or (1, K); ``counts`` (B, N), zero for padding.
+    As in Wang et al., the first three iterations omit the stick terms, and a
+    document stops when its bound's relative gain lies in [0, var_converge]
+    (here only after those three iterations); each document's result is taken
+    at its own stopping iteration, so a batch answers as its documents one by one."""
+    B, K, N = elog_beta_doc.shape
+    eb_counts_t = (elog_beta_doc * counts[:, None, :]).transpose(0, 2, 1)  # (B, N, K)
+    phi = np.full((B, N, T), 1.0 / T)
+    elog_sticks_2nd = np.zeros((B, T))
+    old = np.full(B, -1e100)
+    done = np.zeros(B, dtype=bool)
+    out_var_phi, out_phi, out_bound = np.empty((B, T, K)), np.empty((B, N, T)), np.empty(B)
+    iters = np.full(B, max_iter)
+    log_alpha = np.log(alpha)
+    for it in range(1, max_iter + 1):
+        var_phi_raw = phi.transpose(0, 2, 1) @ eb_counts_t  # (B, T, K)
+        if it > 3:
+            var_phi_raw = var_phi_raw + elog_sticks[:, None, :]
+        log_var_phi, var_phi = _log_normalize(var_phi_raw)
+        word_term = (var_phi @ elog_beta_doc).transpose(0, 2, 1)  # (B, N, T)
+        phi_raw = word_term + elog_sticks_2nd[:, None, :] if it > 3 else word_term
+        log_phi, phi = _log_normalize(phi_raw)
+        phi_all = phi * counts[:, :, None]
+        s = phi_all.sum(axis=1)  # (B, T)
+        a = 1.0 + s[:, :-1]
+        b = alpha + np.flip(np.cumsum(np.flip(s[:, 1:], -1), axis=-1), -1)
+        elog_sticks_2nd = expect_log_sticks(a, b)
+        dig = psi(a + b)
+        bound = (
+            np.sum((elog_sticks[:, None, :] - log_var_phi) * var_phi, axis=(1, 2))
+            + (T - 1) * log_alpha
+            + np.sum((1.0 - a) * (psi(a) - dig) + (alpha - b) * (psi(b) - dig), axis=1)
+            - np.sum(gammaln(a + b) - gammaln(a) - gammaln(b), axis=1)
+            + np.sum((elog_sticks_2nd[:, None, :] - log_phi) * phi_all, axis=(1, 2))
+            + np.sum(phi_all * word_term, axis=(1, 2))
+        )
+        change = (bound - old) / np.abs(old)
+        old = bound
+        stop = ~done & (((change >= 0) & (change <= var_converge) & (it > 3)) | (it == max_iter))
+        if stop.any():
+            out_var_phi[stop], out_phi[stop], out_bound[stop] = (
+                var_phi[stop],
+                phi[stop],
+                bound[stop],
+            )
+            iters[stop] = it
+            done |= stop
+        if done.all():
+            break
+    return EStep(out_var_phi, out_phi, out_bound, iters)
+
+
+def pad_docs(docs: list[Doc]) -> tuple[np.ndarray, np.ndarray]:
+    """(B, N) word ids and counts, zero-padded to the longest document."""
+    n = max((len(w) for w, _ in docs), default=0)
+    ids = np.zeros((len(docs), max(n, 1)), dtype=np.int64)
+    cnt = np.zeros((len(docs), max(n, 1)))
+    for i, (w, c) in enumerate(docs):
+        ids[i, : len(w)] = w
+        cnt[i, : len(w)] = c
+    return ids, cnt
+
+
+def to_doc(bow: np.ndarray) -> Doc:
+    """A dense count vector as (word ids, counts) of its non-zero entries."""
+    ids = np.flatnonzero(bow)
+    return ids, bow[ids].astype(float)
+
+
+@dataclass
+class OnlineHDP:
+    """One HDP topic model over a vocabulary of ``vocab_size`` words.
+
+    Defaults: α = γ = 1 and K = 100 as in thesis §4.4.2; T, η, τ0 as Wang et
+    al.; κ = 0.6 (the thesis requires κ ∈ (0.5, 1])."""
+
+    vocab_size: int
+    K: int = 100
+    T: int = 10
+    alpha: float = 1.0
+    gamma: float = 1.0
+    eta: float = 0.01
+    kappa: float = 0.6
+    tau0: float = 1.0
+    max_iter: int = 100
+    var_converge: float = 1e-4
+    seed: int = 0
+    corpus_size: float = 1.0
+    lam: np.ndarray = field(init=False, repr=False)
+    m: np.ndarray = field(init=False, repr=False)
+    t0: int = field(init=False, default=1)
+
+    def __post_init__(self) -> None:
+        """λ starts at η + Gamma(1, 1)·100 D / (K V) as in Wang et al.'s code
+        (D = ``corpus_size``, 1 when the corpus grows from nothing)."""
+        rng = np.random.default_rng(self.seed)
+        scale = 100.0 * self.corpus_size / (self.K * self.vocab_size)
+        self.lam = self.eta + rng.gamma(1.0, 1.0, (self.K, self.vocab_size)) * scale
+        self.m = np.zeros(self.K)
+
+    # -- variational expectations -------------------------------------------------------
+    @property
+    def u(self) -> np.ndarray:
+        return 1.0 + self.m[:-1]
+
+    @property
+    def v(self) -> np.ndarray:
+        return self.gamma + np.flip(np.cumsum(np.flip(self.m[1:])))
+
+    def elog_beta(self) -> np.ndarray:
+        """E[log φ_kw] (K, V)."""
+        return psi(self.lam) - psi(self.lam.sum(axis=1, keepdims=True))
+
+    def elog_sticks(self) -> np.ndarray:
+        """E[log β_k] (K,) from the top-level sticks."""
+        return expect_log_sticks(self.u, self.v)
+
+    def topic_weights(self) -> np.ndarray:
+        """E[β_k] under q: the corpus-level topic proportions."""
+        frac = self.u / (self.u + self.v)
+        rest = np.concatenate([[1.0], np.cumprod(1 - frac)])
+        return np.concatenate([frac, [1.0]]) * rest
+
+    def n_topics(self, mass: float = 0.99) -> int:
+        """Fewest topics carrying ``mass`` of E[β] — the number the model uses."""
+        w = np.sort(self.topic_weights())[::-1]
+        return int(np.searchsorted(np.cumsum(w), mass) + 1)
+
+    # -- inference --------------------------------------------------------------------
+    def e_step(self, docs: list[Doc]) -> tuple[EStep, np.ndarray, np.ndarray]:
+        """Batched document step for ``docs``; returns (EStep, ids, counts)."""
+        ids, cnt = pad_docs(docs)
+        eb = self.elog_beta()[:, ids].transpose(1, 0, 2)  # (B, K, N)
+        est = doc_e_step(
+            eb,
+            self.elog_sticks()[None, :],
+            cnt,
+            self.alpha,
+            self.T,
+            self.max_iter,
+            self.var_converge,
+        )
+        return est, ids, cnt
+
+    def bound(self, docs: list[Doc]) -> np.ndarray:
+        """Per-document variational bound (the likelihood of Wang et al.)."""
+        return self.e_step(docs)[0].bound
+
+    def update(self, docs: list[Doc], corpus_size: float) -> np.ndarray:
+        """One stochastic natural-gradient step on a chunk (Eq. 4.5–4.10, Algorithm 4.1);
+        ``corpus_size`` is |c|. Returns the chunk's document bounds."""
+        est, ids, cnt = self.e_step(docs)
+        scale = corpus_size / len(docs)
+        ss_beta = np.zeros_like(self.lam)
+        # Σ_t ϕ_jtk Σ_n ζ_jnt I[w_jn = w] for every (k, w_jn), weighted by counts
+        contrib = est.var_phi.transpose(0, 2, 1) @ (est.phi * cnt[:, :, None]).transpose(0, 2, 1)
+        for k_block, w in zip(contrib, ids, strict=True):
+            np.add.at(ss_beta.T, w, k_block.T)
+        ss_sticks = est.var_phi.sum(axis=(0, 1))
+        rho = (self.tau0 + self.t0) ** -self.kappa
+        self.lam += rho * (-self.lam + self.eta + scale * ss_beta)  # Eq. 4.5, 4.8
+        self.m += rho * (-self.m + scale * ss_sticks)  # Eq. 4.6-4.7, 4.9-4.10
+        self.t0 += 1
+        order = np.argsort(-self.lam.sum(axis=1), kind="stable")
+        self.lam, self.m = self.lam[order], self.m[order]
+        return est.bound
+
+    def topic_proportions(self, docs: list[Doc]) -> np.ndarray:
+        """Each document's expected topic mixture over the K corpus topics (B, K)."""
+        est, _, cnt = self.e_step(docs)
+        w = (est.phi * cnt[:, :, None]).sum(axis=1)  # (B, T)
+        mix = np.einsum("bt,btk->bk", w, est.var_phi)
+        return mix / np.maximum(mix.sum(axis=1, keepdims=True), 1e-300)
+
+    # -- persistence ------------------------------------------------------------------
+    def state(self) -> dict[str, np.ndarray]:
+        """Arrays that, with the hyper-parameters, restore the model exactly."""
+        return {"lam": self.lam, "m": self.m, "t0": np.array(self.t0)}
+
+    def load_state(self, state: dict[str, np.ndarray]) -> None:
+        self.lam = np.array(state["lam"], dtype=float)
+        self.m = np.array(state["m"], dtype=float)
+        self.t0 = int(state["t0"])

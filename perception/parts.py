@@ -1,0 +1,241 @@
+"""Open-ended part segmentation with Local-HDP (thesis §6.4.1–6.4.4).
+
+Feature layer (§6.4.1–6.4.2): voxel-grid keypoints; each keypoint is a
+*document* — its local-to-global spin image (support = the whole object)
+concatenated with its global-to-local pinpoint descriptor (Eq. 6.2–6.4).
+There is no dictionary: each bin is a word, and its value, quantised to an
+integer count (``quantum`` counts per descriptor), is how often the word
+occurs. Topic layer (§6.4.3): one online HDP per (category, part) label,
+updated only with the documents of that part, so parts and categories can be
+taught at any time. A keypoint gets the label whose model gives it the
+highest variational bound (Wang et al.'s per-document likelihood, §6.4.4);
+every point takes the label of its nearest keypoint.
+
+Why not :class:`perception.local_hdp.LocalHDP` directly: it updates its model
+with one document per step, whereas a part receives tens of keypoint
+documents from every view; here they form one chunk of the online update
+(Algorithm 4.1's minibatch), and the bound of every document under every
+label is computed in one batched :func:`perception.hdp.doc_e_step`. The
+hyper-parameters are :class:`perception.local_hdp.HDPConfig`'s.
+
+Metrics (§6.5.2): per-part IoU and the mean over a category's parts with the
+ShapeNet convention — a part absent from both prediction and truth has IoU 1.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from perception.good import pinpoint_descriptors
+from perception.hdp import OnlineHDP, doc_e_step
+from perception.keypoints import estimate_normals, view_extent, voxel_keypoints
+from perception.local_hdp import HDPConfig
+from perception.spin_image import local_to_global_spin_images
+from perception.synthetic import View
+
+Label = tuple[str, str]
+"""(category, part)."""
+
+
+@dataclass(frozen=True)
+class PartConfig:
+    """Feature-layer parameters; ``voxel`` is a fraction of the view extent."""
+
+    voxel: float = 0.07
+    image_width: int = 8
+    pinpoint_bins: int = 6
+    quantum: float = 60.0
+    normal_k: int = 12
+    pinpoint: bool = True
+
+
+@dataclass(frozen=True)
+class PointDocuments:
+    """Keypoint indices into the cloud and their word counts ``(M, V)``."""
+
+    keypoints: np.ndarray
+    counts: np.ndarray
+
+
+def point_documents(points: np.ndarray, config: PartConfig = PartConfig()) -> PointDocuments:
+    """§6.4.1–6.4.2: one bag of words per voxel-grid keypoint — the spin image
+    bins, then (with ``config.pinpoint``) the pinpoint bins scaled so that each
+    descriptor carries ``quantum`` counts, rounded to integers."""
+    normals = estimate_normals(points, config.normal_k)
+    keys = voxel_keypoints(points, config.voxel * view_extent(points))
+    blocks = [local_to_global_spin_images(points, normals, keys, config.image_width)]
+    if config.pinpoint:
+        blocks.append(pinpoint_descriptors(points, keys, config.pinpoint_bins) / 3.0)
+    counts = np.rint(np.concatenate(blocks, axis=1) * config.quantum)
+    return PointDocuments(keys, counts)
+
+
+def vocab_size(config: PartConfig) -> int:
+    """Number of words V: (w+1)(2w+1) spin bins plus 3·n² pinpoint bins."""
+    w, n = config.image_width, config.pinpoint_bins
+    return (w + 1) * (2 * w + 1) + (3 * n * n if config.pinpoint else 0)
+
+
+@dataclass(frozen=True)
+class Segmentation:
+    """Labels per point (index into ``labels``), per keypoint, and the keypoints'
+    log-likelihood under each label ``(M, len(labels))``."""
+
+    labels: list[Label]
+    point_labels: np.ndarray
+    keypoints: np.ndarray
+    keypoint_labels: np.ndarray
+    loglik: np.ndarray
+
+    def point_parts(self) -> list[Label]:
+        return [self.labels[i] for i in self.point_labels]
+
+
+def _docs(counts: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    return [(np.flatnonzero(c), c[np.flatnonzero(c)]) for c in counts]
+
+
+@dataclass
+class PartSegmenter:
+    """Open-ended part segmenter: one online HDP per (category, part) (§6.4.3)."""
+
+    config: PartConfig = PartConfig()
+    hdp: HDPConfig = HDPConfig(K=10, T=4, max_iter=40)
+    seed: int = 0
+    chunk: int = 64
+    models: dict[Label, OnlineHDP] = field(default_factory=dict)
+    documents: dict[Label, int] = field(default_factory=dict)
+
+    @property
+    def labels(self) -> list[Label]:
+        return list(self.models)
+
+    def parts_of(self, category: str) -> list[str]:
+        return [p for c, p in self.models if c == category]
+
+    def _model(self, label: Label) -> OnlineHDP:
+        if label not in self.models:
+            seed = self.seed + 7919 * len(self.models)
+            self.models[label] = OnlineHDP(vocab_size(self.config), seed=seed, **asdict(self.hdp))
+            self.documents[label] = 0
+        return self.models[label]
+
+    def teach(self, points: np.ndarray, parts: Sequence[str], category: str) -> None:
+        """Teach a labelled cloud: ``parts[i]`` names point ``i``'s part. Each
+        part's keypoint documents update only that part's model (new labels are
+        created on the fly), in chunks of ``chunk`` with |c| = documents so far."""
+        docs = point_documents(points, self.config)
+        names = np.asarray(parts, dtype=object)[docs.keypoints]
+        for part in dict.fromkeys(names):
+            label = (category, str(part))
+            model = self._model(label)
+            rows = docs.counts[names == part]
+            for start in range(0, len(rows), self.chunk):
+                batch = rows[start : start + self.chunk]
+                self.documents[label] += len(batch)
+                model.update(_docs(batch), self.documents[label])
+
+    def teach_view(self, view: View) -> None:
+        """:meth:`teach` with a synthetic view's own part names."""
+        self.teach(view.points, [view.part_names[i] for i in view.parts], view.category)
+
+    def loglik(self, counts: np.ndarray, labels: Sequence[Label]) -> np.ndarray:
+        """Variational bound of each document under each label ``(M, L)``: one
+        batched document step over (document, label) pairs, ``chunk`` documents
+        at a time."""
+        eb = np.stack([self.models[lab].elog_beta() for lab in labels])  # (L, K, V)
+        es = np.stack([self.models[lab].elog_sticks() for lab in labels])  # (L, K)
+        n_lab, h = len(labels), self.hdp
+        out = np.empty((len(counts), n_lab))
+        for start in range(0, len(counts), self.chunk):
+            block = counts[start : start + self.chunk]
+            used = np.flatnonzero(block.any(axis=0))
+            cnt = np.repeat(block[:, used], n_lab, axis=0)  # (b·L, N)
+            e_beta = np.tile(eb[:, :, used], (len(block), 1, 1))
+            e_sticks = np.tile(es, (len(block), 1))
+            est = doc_e_step(e_beta, e_sticks, cnt, h.alpha, h.T, h.max_iter, h.var_converge)
+            out[start : start + len(block)] = est.bound.reshape(len(block), n_lab)
+        return out
+
+    def save(self, directory: str | Path) -> None:
+        """Write ``parts.json`` (configs, labels, document counts) and ``parts_<i>.npz``."""
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        for i, model in enumerate(self.models.values()):
+            np.savez(directory / f"parts_{i:04d}.npz", **model.state())
+        header = {
+            "config": asdict(self.config),
+            "hdp": asdict(self.hdp),
+            "seed": self.seed,
+            "chunk": self.chunk,
+            "labels": [[*lab, self.documents[lab]] for lab in self.models],
+        }
+        (directory / "parts.json").write_text(json.dumps(header, indent=1))
+
+    @classmethod
+    def load(cls, directory: str | Path) -> PartSegmenter:
+        directory = Path(directory)
+        header = json.loads((directory / "parts.json").read_text())
+        out = cls(
+            PartConfig(**header["config"]),
+            HDPConfig(**header["hdp"]),
+            header["seed"],
+            header["chunk"],
+        )
+        for i, (category, part, documents) in enumerate(header["labels"]):
+            with np.load(directory / f"parts_{i:04d}.npz") as blob:
+                out._model((category, part)).load_state(dict(blob))
+            out.documents[(category, part)] = documents
+        return out
+
+    def segment(self, points: np.ndarray, category: str | None = None) -> Segmentation:
+        """Label every point; with ``category`` only that category's parts compete
+        (ShapeNet-style evaluation, category known), otherwise every label."""
+        if not self.models:
+            raise ValueError("nothing taught yet")
+        labels = [lab for lab in self.labels if category is None or lab[0] == category]
+        docs = point_documents(points, self.config)
+        ll = self.loglik(docs.counts, labels)
+        key_labels = ll.argmax(axis=1)
+        return Segmentation(
+            labels, propagate(points, docs.keypoints, key_labels), docs.keypoints, key_labels, ll
+        )
+
+
+def propagate(points: np.ndarray, keypoints: np.ndarray, keypoint_labels: np.ndarray) -> np.ndarray:
+    """Every point takes the label of its nearest keypoint."""
+    _, nearest = cKDTree(points[keypoints]).query(points)
+    return keypoint_labels[nearest]
+
+
+def part_iou(
+    truth: Sequence[str], predicted: Sequence[str], parts: Sequence[str]
+) -> dict[str, float]:
+    """IoU of each of ``parts`` between two per-point part-name sequences; a part
+    in neither counts as 1 (ShapeNet convention)."""
+    t, p = np.asarray(truth, dtype=object), np.asarray(predicted, dtype=object)
+    out = {}
+    for part in parts:
+        inter = np.sum((t == part) & (p == part))
+        union = np.sum((t == part) | (p == part))
+        out[part] = 1.0 if union == 0 else float(inter / union)
+    return out
+
+
+def mean_iou(truth: Sequence[str], predicted: Sequence[str], parts: Sequence[str]) -> float:
+    """mIoU of one object: the mean of :func:`part_iou` over its category's parts."""
+    return float(np.mean(list(part_iou(truth, predicted, parts).values())))
+
+
+def view_miou(segmenter: PartSegmenter, view: View) -> float:
+    """mIoU of one synthetic view segmented with its category known."""
+    seg = segmenter.segment(view.points, view.category)
+    predicted = [part for _, part in seg.point_parts()]
+    truth = [view.part_names[i] for i in view.parts]
+    return mean_iou(truth, predicted, view.part_names)

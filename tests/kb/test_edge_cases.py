@@ -1,0 +1,84 @@
+"""Awkward but legal input, handled on both backends; what cannot be stored is refused clearly."""
+
+from __future__ import annotations
+
+import pytest
+
+from kb import formats
+from kb.errors import IntegrityError
+from kb.formats import FormatError
+from kb.formats.document import ArgumentRecord, Document, RelationRecord
+from reasoning import AF, grounded
+
+ODD_NAMES = [
+    'say "hi"', "it's", "back\\slash", "two words", "ünïcödé ∀x", "🙂", "tab\there",
+    "new\nline", "semi;colon", "-- not a comment", "'); DROP TABLE arguments; --",
+]  # fmt: skip
+
+
+def test_odd_names_survive_the_kb_and_every_format_that_can_hold_them(kb):
+    doc = Document(
+        'odd ∀ "framework"',
+        [ArgumentRecord(n, label=n * 3) for n in ODD_NAMES],
+        [RelationRecord("attack", a, b) for a, b in zip(ODD_NAMES, ODD_NAMES[1:], strict=False)]
+        + [RelationRecord("attack", ODD_NAMES[0], ODD_NAMES[0])],
+    )
+    kb.import_document(doc)
+    back = kb.export_document(doc.name)
+    assert [a.name for a in back.arguments] == ODD_NAMES
+    assert [a.label for a in back.arguments] == [n * 3 for n in ODD_NAMES]
+    assert kb.snapshot(doc.name) == doc.to_framework()
+    for fmt, f in formats.FORMATS.items():
+        if not f.can_read:
+            continue
+        try:
+            text = formats.write(back, fmt)
+        except FormatError as exc:  # refused clearly: the format cannot express a name
+            assert "cannot" in str(exc)
+            continue
+        assert formats.parse(text, fmt, name=doc.name).to_framework() == doc.to_framework()
+
+
+def test_very_long_names_labels_and_actors(kb):
+    name, label = "n" * 10_000, "l" * 1_000_000
+    kb.add_argument("long", name, label=label, actor="a" * 5_000)
+    (arg,) = kb.arguments("long")
+    assert (arg.name, arg.label, arg.actor) == (name, label, "a" * 5_000)
+
+
+def test_zero_argument_frameworks(kb):
+    kb.import_document(Document("empty"))
+    kb.create_framework("bare")
+    for name in ("empty", "bare"):
+        af = kb.snapshot(name)
+        assert af == AF([]) and grounded(af) == frozenset()
+        assert formats.parse(formats.write(kb.export_document(name), "i23"), "i23").arguments == []
+    kb.import_framework(AF([]), "empty2")
+    assert len(kb.snapshot("empty2")) == 0
+
+
+def test_self_attacks_are_kept(kb):
+    kb.add_argument("s", "a")
+    kb.add_attack("s", "a", "a")
+    assert kb.snapshot("s").attacks == {("a", "a")}
+    assert grounded(kb.snapshot("s")) == frozenset()
+
+
+def test_a_million_duplicate_edges_collapse_to_one(kb):
+    text = "p af 2\n" + "1 2\n" * 1_000_000
+    doc = formats.parse(text, "i23", name="dups")
+    assert len(doc.relations) == 1
+    kb.import_document(doc)
+    kb.import_document(
+        Document("dups", [], [RelationRecord("attack", "1", "2")] * 1_000_000)
+    )  # again, a million times, against the live KB: nothing new
+    assert kb.snapshot("dups") == AF(["1", "2"], [("1", "2")])
+    assert kb.frameworks()[0]["relations"] == 1
+
+
+@pytest.mark.parametrize("name", ["", "   ", None, 7])
+def test_unusable_names_are_refused(kb, name):
+    with pytest.raises(IntegrityError, match="non-empty string"):
+        kb.add_argument("f", name)
+    with pytest.raises(IntegrityError, match="non-empty string"):
+        kb.import_document(Document("g", [ArgumentRecord(name)]))

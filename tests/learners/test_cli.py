@@ -1,0 +1,64 @@
+"""``seewhy learn`` and ``seewhy learner train|why``."""
+
+from __future__ import annotations
+
+import json
+
+from typer.testing import CliRunner
+
+from ui.cli import app
+
+runner = CliRunner()
+
+
+def test_learn_writes_json_and_plot(tmp_path):
+    out = tmp_path / "r.json"
+    png = tmp_path / "r.png"
+    res = runner.invoke(
+        app,
+        ["learn", "--scenario", "1", "--methods", "abl,aabl,nb,bandit", "--runs", "2",
+         "--attempts", "40", "--json", str(out), "--plot", str(png)],
+    )  # fmt: skip
+    assert res.exit_code == 0, res.output
+    data = json.loads(out.read_text())
+    for m in ("abl", "aabl", "nb", "bandit"):
+        r = data["methods"][m]
+        assert len(r["accuracy_curve"]) == 40
+        assert {"acc_at_30", "acc_final", "std_final", "seconds_per_run", "peak_rss_mb"} <= set(r)
+    assert data["methods"]["aabl"]["arguments_stored"] > 0
+    assert (
+        data["ceilings"]["ceiling"]["acc_final"] <= data["ceilings"]["ceiling_guess"]["acc_final"]
+    )
+    assert png.stat().st_size > 0
+
+
+def test_learn_skips_abl_on_spect(tmp_path):
+    out = tmp_path / "s.json"
+    res = runner.invoke(
+        app, ["learn", "--scenario", "spect", "--methods", "abl,aabl", "--runs", "2",
+              "--json", str(out)]
+    )  # fmt: skip
+    assert res.exit_code == 0, res.output
+    data = json.loads(out.read_text())
+    assert "skipped" in data["methods"]["abl"]
+    assert len(data["methods"]["aabl"]["accuracy_curve"]) == 40
+
+
+def test_learner_train_and_why(kb_url):
+    for method in ("abl", "aabl"):
+        fw = f"robot-{method}"
+        res = runner.invoke(
+            app, ["learner", "train", "-F", fw, "--method", method, "--attempts", "60",
+                  "--kb", kb_url]
+        )  # fmt: skip
+        assert res.exit_code == 0, res.output
+        instance = "loc1=none,loc2=none,loc3=none,loc4=none,loc5=red-ball,loc6=none"
+        res = runner.invoke(
+            app, ["learner", "why", "-F", fw, "--instance", instance, "--kb", kb_url, "--json"]
+        )
+        assert res.exit_code == 0, res.output
+        data = json.loads(res.output)
+        assert data["learner"] == method.upper() and data["prediction"]
+        text = runner.invoke(app, ["learner", "why", "-F", fw, "--instance", instance,
+                                   "--kb", kb_url])  # fmt: skip
+        assert f"predicts {data['prediction']}" in text.output

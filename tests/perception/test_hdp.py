@@ -1,0 +1,112 @@
+import numpy as np
+
+from perception.hdp import OnlineHDP, doc_e_step, expect_log_sticks, to_doc
+from perception.lda import OnlineLDA
+
+
+def _corpus(n_docs, seed, vocab=40, topics=4, length=80):
+    rng = np.random.default_rng(seed)
+    phi = np.random.default_rng(99).dirichlet(np.full(vocab, 0.1), topics)
+    docs = []
+    for _ in range(n_docs):
+        theta = rng.dirichlet(np.full(topics, 0.3))
+        words = rng.choice(vocab, length, p=theta @ phi)
+        docs.append(np.bincount(words, minlength=vocab))
+    return docs
+
+
+def test_expect_log_sticks_matches_monte_carlo():
+    a, b = np.array([2.0, 1.5, 3.0]), np.array([1.0, 2.5, 0.5])
+    rng = np.random.default_rng(0)
+    w = rng.beta(a, b, size=(200000, 3))
+    pieces = np.concatenate([w, np.ones((len(w), 1))], axis=1)
+    pieces[:, 1:] *= np.cumprod(1 - w, axis=1)
+    assert np.allclose(np.log(pieces).mean(axis=0), expect_log_sticks(a, b), atol=0.01)
+
+
+def test_batched_e_step_equals_one_by_one():
+    docs = [to_doc(d) for d in _corpus(5, 1)]
+    model = OnlineHDP(40, K=20, T=8)
+    batch = model.bound(docs)
+    single = [model.bound([d])[0] for d in docs]
+    assert np.allclose(batch, single)
+
+
+def test_bound_increases_after_warm_up():
+    model = OnlineHDP(40, K=20, T=8)
+    for d in _corpus(30, 2):
+        model.update([to_doc(d)], 30)
+    doc = to_doc(_corpus(1, 3)[0])
+    eb = model.elog_beta()[:, doc[0]][None]
+    bounds = [
+        doc_e_step(
+            eb, model.elog_sticks()[None], doc[1][None], 1.0, 8, max_iter=i, var_converge=0.0
+        ).bound[0]
+        for i in (4, 8, 16, 32)
+    ]
+    assert np.all(np.diff(bounds) >= -1e-8)
+
+
+def test_update_is_eq_4_5_to_4_10():
+    """One step from a known state: λ ← λ + ρ(−λ + η + |c| Σ_t ϕ ζ·counts), m likewise."""
+    model = OnlineHDP(40, K=10, T=5, seed=3)
+    doc = to_doc(_corpus(1, 4)[0])
+    lam0, m0 = model.lam.copy(), model.m.copy()
+    est, ids, cnt = model.e_step([doc])
+    ss = np.zeros_like(lam0)
+    ss[:, ids[0]] = est.var_phi[0].T @ (est.phi[0] * cnt[0][:, None]).T
+    rho = (model.tau0 + 1) ** -model.kappa
+    model.update([doc], 7)
+    lam = lam0 + rho * (-lam0 + model.eta + 7 * ss)
+    m = m0 + rho * (-m0 + 7 * est.var_phi[0].sum(axis=0))
+    order = np.argsort(-lam.sum(axis=1), kind="stable")
+    assert np.allclose(model.lam, lam[order]) and np.allclose(model.m, m[order])
+    assert model.t0 == 2
+
+
+def test_held_out_likelihood_comparable_to_gensim():
+    """Our online HDP and gensim's HdpModel (same corpus, same hyper-parameters, one
+    pass with chunks of 10) give comparable held-out per-word bounds, and both beat
+    the unigram model fitted on the training set."""
+    import gensim  # the ``test`` extra
+
+    train, test = _corpus(300, 5), _corpus(40, 6)
+    ours = OnlineHDP(40, K=30, T=8, kappa=0.6, tau0=1.0, eta=0.01, corpus_size=300)
+    for i in range(0, 300, 10):
+        ours.update([to_doc(d) for d in train[i : i + 10]], 300)
+    n_words = sum(d.sum() for d in test)
+    our_ll = ours.bound([to_doc(d) for d in test]).sum() / n_words
+
+    bow = [[(w, int(c)) for w, c in enumerate(d) if c] for d in train]
+    id2word = {i: str(i) for i in range(40)}
+    g = gensim.models.HdpModel(
+        bow,
+        id2word,
+        chunksize=10,
+        kappa=0.6,
+        tau=1.0,
+        K=8,
+        T=30,
+        alpha=1,
+        gamma=1,
+        eta=0.01,
+        random_state=0,
+        max_chunks=30,
+        outputdir=None,
+    )
+    test_bow = [[(w, int(c)) for w, c in enumerate(d) if c] for d in test]
+    g_ll = g.evaluate_test_corpus(test_bow) / n_words
+
+    unigram = np.sum(train, axis=0) + 0.5
+    uni_ll = sum(d @ np.log(unigram / unigram.sum()) for d in test) / n_words
+    assert our_ll > uni_ll and g_ll > uni_ll
+    assert abs(our_ll - g_ll) < 0.25, (our_ll, g_ll, uni_ll)
+
+
+def test_online_lda_fits_better_than_uniform():
+    train, test = _corpus(100, 7), _corpus(20, 8)
+    lda = OnlineLDA(40, K=4)
+    for i in range(0, 100, 10):
+        lda.update([to_doc(d) for d in train[i : i + 10]], 100)
+    per_word = lda.bound([to_doc(d) for d in test]).sum() / sum(d.sum() for d in test)
+    assert per_word > np.log(1 / 40)

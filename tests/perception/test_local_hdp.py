@@ -1,0 +1,64 @@
+import numpy as np
+import pytest
+
+from perception.agent import PerceptionAgent
+from perception.bow import build_dictionary
+from perception.features import Features, view_spin_images
+from perception.local_hdp import LocalHDP
+from perception.synthetic import generate_dataset
+
+CATS = ["mug", "bottle", "plate", "hammer"]
+
+
+@pytest.fixture(scope="module")
+def views():
+    return generate_dataset(CATS, per_category=4, views=2, seed=11)
+
+
+@pytest.fixture(scope="module")
+def spins(views):
+    return [view_spin_images(v.points) for v in views]
+
+
+@pytest.fixture(scope="module")
+def dictionary(spins):
+    return build_dictionary(spins, 40, seed=0)
+
+
+def test_local_hdp_recognises_held_out_instances(views, spins, dictionary):
+    learner = LocalHDP(dictionary.size)
+    feats = [Features(dictionary.encode(s), np.zeros(0)) for s in spins]
+    for v, f in zip(views, feats, strict=True):
+        if v.instance < 3:
+            learner.teach(f, v.category)
+    test = [(v, f) for v, f in zip(views, feats, strict=True) if v.instance == 3]
+    acc = np.mean([learner.ask(f)[0] == v.category for v, f in test])
+    assert acc >= 0.75
+    assert set(learner.categories) == set(CATS)
+    assert all(1 <= n <= learner.config.K for n in learner.n_topics().values())
+
+
+def test_agent_open_ended_persist_and_kb(tmp_path, views, dictionary):
+    from kb.store import KnowledgeBase
+
+    agent = PerceptionAgent.new(dictionary)
+    assert agent.ask(views[0].points) == (None, {})
+    for v in views[:4]:  # mug instances 0–1
+        agent.teach(v.points, v.category)
+    assert agent.ask(views[5].points)[0] == "mug"  # only category known
+    for v in views[8:12]:  # a new category at any time
+        agent.teach(v.points, v.category)
+    agent.correct(views[6].points, "mug")
+    before = agent.ask(views[14].points)
+    kb = KnowledgeBase(f"sqlite:///{tmp_path / 'kb.db'}")
+    agent.save(tmp_path / "models", kb=kb)
+    restored = PerceptionAgent.load(tmp_path / "models")
+    after = restored.ask(views[14].points)
+    assert before[0] == after[0]
+    assert before[1] == pytest.approx(after[1], abs=0, rel=0)
+    facts = {(f["subject"], f["predicate"]) for f in kb.facts()}
+    assert ("category:mug", "local_hdp_model") in facts
+    assert ("category:bottle", "taught_views") in facts
+    label, conf = restored.report(kb, "object:1", views[14].points)
+    assert 0 < conf <= 1 and any(f["subject"] == "object:1" for f in kb.facts())
+    kb.close()

@@ -1,0 +1,73 @@
+"""Part segmentation with one online HDP per (category, part), thesis §6.4."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from perception.parts import (
+    PartConfig,
+    PartSegmenter,
+    mean_iou,
+    part_iou,
+    point_documents,
+    view_miou,
+    vocab_size,
+)
+from perception.synthetic import generate_dataset
+
+CATS = ["mug", "knife"]
+
+
+@pytest.fixture(scope="module")
+def taught() -> PartSegmenter:
+    seg = PartSegmenter()
+    for v in generate_dataset(CATS, per_category=3, views=1, seed=0):
+        seg.teach_view(v)
+    return seg
+
+
+def test_iou_follows_the_shapenet_convention() -> None:
+    truth = ["a", "a", "b", "b"]
+    pred = ["a", "b", "b", "b"]
+    iou = part_iou(truth, pred, ["a", "b", "c"])
+    assert iou == pytest.approx({"a": 0.5, "b": 2 / 3, "c": 1.0})
+    assert mean_iou(truth, pred, ["a", "b", "c"]) == pytest.approx((0.5 + 2 / 3 + 1) / 3)
+
+
+def test_point_documents_are_integer_bags_of_every_bin() -> None:
+    view = generate_dataset(["mug"], 1, 1, seed=3)[0]
+    docs = point_documents(view.points)
+    assert docs.counts.shape == (len(docs.keypoints), vocab_size(docs_config := PartConfig()))
+    assert docs_config.pinpoint
+    assert np.all(docs.counts == np.rint(docs.counts)) and docs.counts.min() >= 0
+    spin = (docs_config.image_width + 1) * (2 * docs_config.image_width + 1)
+    assert (docs.counts[:, :spin].sum(axis=1) > 0).all()
+    assert (docs.counts[:, spin:].sum(axis=1) > 0).all()
+
+
+def test_segments_unseen_objects_better_than_chance(taught: PartSegmenter) -> None:
+    test = generate_dataset(CATS, per_category=2, views=1, seed=1)
+    miou = np.mean([view_miou(taught, v) for v in test])
+    # All points on the largest part scores about 0.4 on these two categories.
+    assert miou > 0.55
+
+
+def test_open_ended_teaching_leaves_known_parts_alone(taught: PartSegmenter) -> None:
+    seg = PartSegmenter()
+    for v in generate_dataset(CATS, per_category=1, views=1, seed=0):
+        seg.teach_view(v)
+    before = {lab: m.lam.copy() for lab, m in seg.models.items()}
+    seg.teach_view(generate_dataset(["bottle"], 1, 1, seed=0)[0])
+    assert set(seg.labels) - set(before) == {("bottle", p) for p in ("body", "neck", "cap")}
+    assert all(np.array_equal(seg.models[lab].lam, lam) for lab, lam in before.items())
+    assert sorted(seg.parts_of("bottle")) == ["body", "cap", "neck"]
+
+
+def test_save_load_segments_identically(taught: PartSegmenter, tmp_path) -> None:
+    taught.save(tmp_path)
+    again = PartSegmenter.load(tmp_path)
+    view = generate_dataset(["mug"], 1, 1, seed=5)[0]
+    a, b = taught.segment(view.points), again.segment(view.points)
+    assert a.labels == b.labels
+    assert np.array_equal(a.point_labels, b.point_labels)

@@ -1,0 +1,155 @@
+"""SDT-BP (thesis chapter 5): distance transform, exactness on trees, grids vs min-cut."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from perception.sdtbp import (
+    EarlyStopping,
+    belief_propagation,
+    energy,
+    graph_from_edges,
+    grid_graph,
+    knn_graph,
+    message,
+)
+from perception.sdtbp.exact import exact_convex
+from perception.sdtbp.solver import pairwise_cost
+
+COSTS = [("linear", 1.5, np.inf), ("truncated", 1.0, 2.5), ("potts", 2.0, np.inf)]
+
+
+@st.composite
+def dt_cases(draw: st.DrawFn) -> tuple:
+    k = draw(st.integers(1, 12))
+    h = np.array(draw(st.lists(st.integers(0, 20), min_size=k, max_size=k)), dtype=float)
+    lo_p = draw(st.integers(0, k - 1))
+    hi_p = draw(st.integers(lo_p, k - 1))
+    lo_q = draw(st.integers(0, k - 1))
+    hi_q = draw(st.integers(lo_q, k - 1))
+    return h, (lo_p, hi_p), (lo_q, hi_q), draw(st.sampled_from(COSTS))
+
+
+@settings(max_examples=150, deadline=None)
+@given(dt_cases())
+def test_distance_transform_matches_brute_force(case: tuple) -> None:
+    h, (lo_p, hi_p), (lo_q, hi_q), (cost, w, t) = case
+    fp = np.arange(lo_p, hi_p + 1)[:, None]
+    fq = np.arange(lo_q, hi_q + 1)[None, :]
+    brute = (h[lo_p : hi_p + 1, None] + pairwise_cost(fp, fq, cost, w, t)).min(axis=0)
+    got = message(h, (lo_p, hi_p), (lo_q, hi_q), cost, w, t)
+    np.testing.assert_allclose(got, brute, rtol=1e-6)
+
+
+def brute_force_minimum(data: np.ndarray, graph, cost: str, w: float, t: float) -> float:
+    n, k = data.shape
+    labellings = np.array(list(itertools.product(range(k), repeat=n)))
+    p, q = graph.edges()
+    e = data[np.arange(n), labellings].sum(axis=1)
+    e += pairwise_cost(labellings[:, p], labellings[:, q], cost, w, t).sum(axis=1)
+    return float(e.min())
+
+
+@pytest.mark.parametrize(("cost", "w", "t"), COSTS)
+@pytest.mark.parametrize("tree", ["chain", "random_tree"])
+def test_bp_is_exact_on_trees(tree: str, cost: str, w: float, t: float) -> None:
+    rng = np.random.default_rng(1)
+    n, k = 7, 5
+    if tree == "chain":
+        p, q = np.arange(n - 1), np.arange(1, n)
+    else:
+        q = np.arange(1, n)
+        p = np.array([rng.integers(0, i) for i in q])
+    graph = graph_from_edges(n, p, q)
+    data = rng.random((n, k)) * 4
+    result = belief_propagation(data, graph, cost, w, t, max_iter=50)
+    assert result.converged
+    assert result.energy == pytest.approx(brute_force_minimum(data, graph, cost, w, t), rel=1e-5)
+
+
+def test_exact_convex_solver_matches_brute_force() -> None:
+    rng = np.random.default_rng(2)
+    graph = grid_graph(3, 3)
+    centres = rng.integers(0, 4, 9)
+    data = np.abs(np.arange(4)[None, :] - centres[:, None]) * rng.random((9, 1)) * 3
+    labels, _ = exact_convex(data, graph, 1.0)
+    assert energy(labels, data, graph) == pytest.approx(
+        brute_force_minimum(data, graph, "linear", 1.0, np.inf)
+    )
+
+
+@pytest.fixture(scope="module")
+def inpainting() -> tuple[np.ndarray, object, float]:
+    """32×32, 32 grey levels: smooth blobs + salt & pepper + a hole (§5.4 in miniature)."""
+    rng = np.random.default_rng(3)
+    size, k = 32, 32
+    yy, xx = np.mgrid[:size, :size]
+    img = np.rint(15 + 10 * np.sin(xx / 5.0) * np.cos(yy / 7.0)).astype(int)
+    noise = rng.random(img.shape)
+    img[noise < 0.03], img[noise > 0.97] = 0, k - 1
+    data = np.abs(np.arange(k)[None, :] - img.reshape(-1, 1)).astype(float)
+    hole = np.zeros_like(img, dtype=bool)
+    hole[10:20, 12:22] = True
+    data[hole.ravel()] = 0
+    graph = grid_graph(size, size)
+    labels, _ = exact_convex(data, graph)
+    return data, graph, energy(labels, data, graph)
+
+
+def test_sdtbp_close_to_optimum_and_dtbp(inpainting: tuple) -> None:
+    data, graph, optimum = inpainting
+    dtbp = belief_propagation(data, graph, beta=30)
+    assert optimum <= dtbp.energy <= 1.03 * optimum
+    for mode, b_conf in [("static", 10.0), ("dynamic", 0.0)]:
+        sdtbp = belief_propagation(data, graph, pruning=mode, b_conf=b_conf, beta=30)
+        assert optimum <= sdtbp.energy <= 1.05 * optimum
+        assert sdtbp.energy <= 1.02 * dtbp.energy
+        assert sdtbp.label_ops < dtbp.label_ops  # pruning saves work
+        assert sdtbp.pruned.max() > 0
+
+
+def test_pruning_keeps_live_ranges_consistent(inpainting: tuple) -> None:
+    data, graph, _ = inpainting
+    result = belief_propagation(data, graph, pruning="dynamic", beta=30)
+    lo, hi = result.live.T
+    assert np.all((lo <= result.labels) & (result.labels <= hi))
+    assert np.array_equal(result.pruned, data.shape[1] - (hi - lo + 1))
+    dtbp = belief_propagation(data, graph, max_iter=5)
+    assert np.all(dtbp.pruned == 0)
+
+
+def test_early_stopping_rule() -> None:
+    stop = EarlyStopping(beta=2)
+    assert [stop.update(c) for c in [9, 5, 6, 5, 7, 4, 4, 4, 4]] == [
+        False, False, False, False, True, False, False, False, True,
+    ]  # fmt: skip
+
+
+def test_early_stopping_triggers_in_bp() -> None:
+    """With β = 0 on a frustrated Potts grid, Algorithm 5.3 stops at the first stall."""
+    rng = np.random.default_rng(4)
+    graph = grid_graph(12, 12)
+    data = rng.random((144, 6))
+    result = belief_propagation(data, graph, "potts", 0.6, beta=0, max_iter=200)
+    assert result.stopped_early and not result.converged
+    assert result.iterations < 200
+
+
+def test_potts_on_knn_graph_smooths_labels() -> None:
+    rng = np.random.default_rng(5)
+    centres = np.array([[0.0, 0, 0], [3, 0, 0], [0, 3, 0]])
+    truth = np.repeat(np.arange(3), 40)
+    points = centres[truth] + rng.normal(scale=0.4, size=(120, 3))
+    graph = knn_graph(points, 6)
+    assert np.array_equal(graph.indices[graph.rev[graph.rev]], graph.indices)
+    noisy = np.where(rng.random(120) < 0.25, rng.integers(0, 3, 120), truth)
+    data = np.where(np.arange(3)[None, :] == noisy[:, None], 0.0, 1.0)
+    result = belief_propagation(data, graph, "potts", 0.5, pruning="dynamic", beta=30)
+    independent = energy(noisy, data, graph, "potts", 0.5)
+    assert result.energy < independent
+    assert (result.labels == truth).mean() > (noisy == truth).mean()

@@ -1,0 +1,154 @@
+"""``seewhy learn`` (evaluation) and ``seewhy learner train|why`` (a learner in the KB).
+
+``register(app)`` adds them to the ``seewhy`` app; the work is done by
+:mod:`learners.evaluate`, :mod:`learners.persistence` and :mod:`learners.explain`.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from kb.store import KnowledgeBase
+from learners.aabl import AABL
+from learners.abl import ABL
+from learners.datasets import DATASETS
+from learners.evaluate import METHODS, Task, evaluate, run_once
+from learners.explain import explain_prediction
+from learners.persistence import META
+from learners.plots import learning_curves
+from ui.iccma import BadInput, bad_input
+
+out = Console()
+learner_app = typer.Typer(no_args_is_help=True, help="A learner checkpointed in the KB.")
+KbUrl = Annotated[
+    str | None,
+    typer.Option("--kb", envvar="SEEWHY_KB", help="KB URL (default sqlite:///seewhy.db)."),
+]
+LEARNERS = {"abl": ABL, "aabl": AABL}
+
+
+def learn(
+    scenario: Annotated[str, typer.Option(help="1, 2, 3, spect, mushroom or locations:N.")] = "1",
+    methods: Annotated[str, typer.Option(help=f"Comma-separated: {','.join(METHODS)}.")] = (
+        "abl,aabl,ht,hat,arf,nb,knn,bandit"
+    ),
+    runs: Annotated[int, typer.Option(help="Independent runs.")] = 10,
+    attempts: Annotated[
+        int | None, typer.Option(help="Attempts per run (default 200; data sets: thesis count).")
+    ] = None,
+    seed: Annotated[int, typer.Option(help="Seed of the streams.")] = 0,
+    json_file: Annotated[Path | None, typer.Option("--json", help="Write results here.")] = None,
+    plot: Annotated[Path | None, typer.Option(help="Write the learning curves (PNG).")] = None,
+) -> None:
+    """Evaluate learners online on a thesis scenario or data set (thesis §2.5)."""
+    with bad_input("seewhy learn"):
+        names = [m.strip() for m in methods.split(",") if m.strip()]
+        default = DATASETS[scenario][1] if scenario in DATASETS else 200
+        task = Task(scenario, runs, attempts or default, seed)
+        try:
+            task.stream(0)
+        except ValueError as exc:
+            raise BadInput(str(exc)) from None
+        columns = (
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+        )
+        with Progress(*columns, console=out, transient=True) as progress:
+            bars = {m: progress.add_task(m, total=runs) for m in names}
+            try:
+                result = evaluate(task, names, on_tick=lambda m: progress.advance(bars[m]))
+            except ValueError as exc:
+                raise BadInput(str(exc)) from None
+    out.print(results_table(result))
+    if json_file is not None:
+        json_file.write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
+    if plot is not None:
+        learning_curves(result, plot)
+
+
+def results_table(result: dict) -> Table:
+    """The summary table of an evaluation result."""
+    table = Table(title=f"{result['task']}: {result['runs']} runs × {result['attempts']} attempts")
+    for col in ("method", "acc@30", "final", "std", "s/run", "peak MB", "arguments"):
+        table.add_column(col, justify="left" if col == "method" else "right")
+    for name, r in {**result["methods"], **result["ceilings"]}.items():
+        if "skipped" in r:
+            table.add_row(name, "-", "-", "-", "-", "-", r["skipped"])
+            continue
+        stored = r.get("arguments_stored")
+        table.add_row(
+            name,
+            f"{r['acc_at_30']:.3f}",
+            f"{r['acc_final']:.3f}",
+            f"{r['std_final']:.3f}" if "std_final" in r else "-",
+            f"{r['seconds_per_run']:.4f}" if "seconds_per_run" in r else "-",
+            f"{r['peak_rss_mb']:.1f}" if "peak_rss_mb" in r else "-",
+            "-" if stored is None else f"{stored:.0f}",
+        )
+    return table
+
+
+def parse_instance(text: str) -> dict[str, str]:
+    """``"k=v,k=v"`` → ``{"k": "v", …}``."""
+    pairs = [p.split("=", 1) for p in text.split(",") if p.strip()]
+    if any(len(p) != 2 for p in pairs):
+        raise BadInput(f"instance must be k=v,k=v, not {text!r}")
+    return {k.strip(): v.strip() for k, v in pairs}
+
+
+def _load(kb: KnowledgeBase, name: str) -> ABL | AABL:
+    meta = next((a for a in kb.arguments(name) if a.kind == META), None)
+    if meta is None or meta.label.lower() not in LEARNERS:
+        raise BadInput(f"framework {name!r} holds no saved learner")
+    return LEARNERS[meta.label.lower()].load(kb, name)
+
+
+@learner_app.command("train")
+def train(
+    framework: Annotated[str, typer.Option("--framework", "-F", help="Learner framework.")],
+    method: Annotated[str, typer.Option(help="abl or aabl.")] = "aabl",
+    scenario: Annotated[str, typer.Option(help="1, 2, 3 or locations:N.")] = "1",
+    attempts: Annotated[int, typer.Option(help="Attempts to learn from.")] = 200,
+    seed: Annotated[int, typer.Option(help="Seed.")] = 0,
+    kb: KbUrl = None,
+) -> None:
+    """Train a learner on one run of a scenario and checkpoint it to the KB."""
+    with bad_input("seewhy learner train"):
+        if method not in LEARNERS:
+            raise BadInput("method must be abl or aabl")
+        task = Task(scenario, 1, attempts, seed)
+        stream = task.stream(0)
+        learner = LEARNERS[method](seed=seed)
+        hits = run_once(learner, stream, task.behaviours(stream))
+        with KnowledgeBase(kb) as store:
+            txid = learner.save(store, framework)
+    out.print(f"{method}: {sum(hits)}/{len(hits)} correct; saved to {framework!r} (tx {txid})")
+
+
+@learner_app.command("why")
+def why(
+    framework: Annotated[str, typer.Option("--framework", "-F", help="Learner framework.")],
+    instance: Annotated[str, typer.Option(help='The instance, "k=v,k=v".')],
+    kb: KbUrl = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+) -> None:
+    """Explain the saved learner's prediction for INSTANCE in terms of its arguments."""
+    with bad_input("seewhy learner why"), KnowledgeBase(kb) as store:
+        learner = _load(store, framework)
+        explanation = explain_prediction(learner, parse_instance(instance))
+    typer.echo(explanation.to_json() if as_json else explanation.to_text())
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``learn`` and ``learner`` to the ``seewhy`` app."""
+    app.command("learn")(learn)
+    app.add_typer(learner_app, name="learner")

@@ -1,0 +1,100 @@
+"""``seewhy data synth`` and ``seewhy perceive eval``: the perception commands.
+
+``register(app)`` adds the ``data`` and ``perceive`` groups to the top-level app;
+the work is done by :mod:`perception.synthetic` and :mod:`perception.evaluate`.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.progress import Progress
+from rich.table import Table
+
+from perception.evaluate import EvalPlan, full_evaluation
+from perception.io import write_pcd, write_ply
+from perception.synthetic import CATEGORIES, generate_dataset
+
+out = Console()
+data_app = typer.Typer(no_args_is_help=True, help="Synthetic data.")
+perceive_app = typer.Typer(no_args_is_help=True, help="Perception: evaluation of Local-HDP.")
+
+
+@data_app.command("synth")
+def synth(
+    out_dir: Annotated[Path, typer.Option("--out", help="Output directory.")],
+    per_category: Annotated[int, typer.Option(help="Object instances per category.")] = 10,
+    views: Annotated[int, typer.Option(help="Views per instance.")] = 3,
+    seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
+    fmt: Annotated[str, typer.Option("--format", help="pcd or ply.")] = "pcd",
+) -> None:
+    """Write labelled partial views: DIR/<category>/<instance>_<view>.<fmt> with a
+    per-point ``label`` field (part index) and DIR/parts.json (part names)."""
+    if fmt not in ("pcd", "ply"):
+        raise typer.BadParameter("--format must be pcd or ply")
+    write = write_pcd if fmt == "pcd" else write_ply
+    parts: dict[str, list[str]] = {}
+    for v in generate_dataset(None, per_category, views, seed):
+        folder = out_dir / v.category
+        folder.mkdir(parents=True, exist_ok=True)
+        write(folder / f"{v.instance:03d}_{v.view:02d}.{fmt}", v.points, v.parts)
+        parts[v.category] = list(v.part_names)
+    (out_dir / "parts.json").write_text(json.dumps(parts, indent=1) + "\n")
+    out.print(f"{len(CATEGORIES)} categories × {per_category} × {views} views → {out_dir}")
+
+
+@perceive_app.command("eval")
+def evaluate(
+    json_file: Annotated[Path | None, typer.Option("--json", help="Write results here.")] = None,
+    plots: Annotated[Path | None, typer.Option(help="Directory for the PNGs.")] = None,
+    folds: Annotated[int, typer.Option(help="Cross-validation folds.")] = 10,
+    experiments: Annotated[int, typer.Option(help="Open-ended experiments.")] = 10,
+    per_category: Annotated[int, typer.Option(help="Open-ended instances per category.")] = 6,
+    views: Annotated[int, typer.Option(help="Open-ended views per instance.")] = 8,
+    offline_per_category: Annotated[int, typer.Option(help="Offline instances per category.")] = 11,
+    dictionary_size: Annotated[int, typer.Option(help="Visual words.")] = 90,
+    seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
+) -> None:
+    """Offline 10-fold CV, simulated-teacher experiments and latency (thesis §4.4)."""
+    plan = EvalPlan(
+        offline_per_category, 3, per_category, views, folds, experiments, dictionary_size, seed
+    )
+    with Progress(console=out, transient=True) as progress:
+        result = full_evaluation(plan, str(plots) if plots else None, progress)
+    print_result(result)
+    if json_file is not None:
+        json_file.write_text(json.dumps(result, indent=2) + "\n")
+
+
+def print_result(result: dict) -> None:
+    """The offline / open-ended (Table 4.4) tables, ratios against Local-HDP."""
+    table = Table(title="Offline accuracy and open-ended summary (means over experiments)")
+    for col in ("method", "offline acc", "vs local_hdp", "#QCI", "#LC", "AIC", "GCA"):
+        table.add_column(col, justify="right")
+    ref = result["offline"]["local_hdp"]["accuracy"]
+    for m, off in result["offline"].items():
+        oe = result["open_ended"][m]
+        table.add_row(
+            m,
+            f"{off['accuracy']:.3f}",
+            f"{off['accuracy'] / ref:.2f}×",
+            f"{oe['qci']:.0f}",
+            f"{oe['lc']:.1f}/{oe['categories']:.0f}",
+            f"{oe['aic']:.2f}",
+            f"{oe['gca']:.3f}",
+        )
+    out.print(table)
+    lat = result["latency_ms"]
+    out.print(
+        f"latency (median, {lat['points']:.0f}-point views): teach {lat['teach']:.1f} ms, "
+        f"ask {lat['ask']:.1f} ms"
+    )
+
+
+def register(app: typer.Typer) -> None:
+    app.add_typer(data_app, name="data", help="Synthetic data.")
+    app.add_typer(perceive_app, name="perceive", help="Perception evaluation.")

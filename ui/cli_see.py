@@ -1,0 +1,63 @@
+"""``seewhy see CLOUD`` and ``seewhy see-train``: explained recognition (thesis §6.5.3).
+
+``see-train`` teaches a :class:`perception.recognise.Recogniser` the synthetic
+categories (parts and AABL) and saves it: segmenter blobs into ``--model`` and
+the AABL arguments into the KB. ``see`` segments a cloud, writes its part facts
+to the KB, and prints the category with its argument-based explanation.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from kb.store import KnowledgeBase
+from perception.io import read_cloud
+from perception.recognise import Recogniser
+from perception.synthetic import CATEGORIES, generate_dataset
+from ui.cli_learn import KbUrl
+
+out = Console()
+ModelDir = Annotated[Path, typer.Option("--model", help="Segmenter model directory.")]
+
+
+def train(
+    model: ModelDir = Path("see-model"),
+    kb: KbUrl = None,
+    categories: Annotated[str, typer.Option(help="Comma-separated categories.")] = ",".join(
+        CATEGORIES
+    ),
+    per_category: Annotated[int, typer.Option(help="Instances per category.")] = 4,
+    views: Annotated[int, typer.Option(help="Views per instance.")] = 2,
+    seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
+) -> None:
+    """Teach the recogniser synthetic views and save it (model dir + KB)."""
+    rec = Recogniser()
+    for view in generate_dataset(categories.split(","), per_category, views, seed):
+        rec.teach_view(view)
+    with KnowledgeBase(kb) as store:
+        rec.save(model, store)
+    out.print(f"taught {len(rec.segmenter.labels)} parts; saved to {model}")
+
+
+def see(
+    cloud: Annotated[Path, typer.Argument(help="Point cloud (PCD, PLY, XYZ).")],
+    model: ModelDir = Path("see-model"),
+    kb: KbUrl = None,
+    object_id: Annotated[str, typer.Option("--id", help="Object name in the KB.")] = "",
+) -> None:
+    """Segment parts, record them in the KB, recognise the category and explain it."""
+    with KnowledgeBase(kb) as store:
+        seen = Recogniser.load(model, store).see(
+            read_cloud(cloud).points, store, object_id or cloud.stem
+        )
+    out.print(seen.text)
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``see`` and ``see-train`` to the ``seewhy`` app."""
+    app.command("see")(see)
+    app.command("see-train")(train)
