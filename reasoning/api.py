@@ -14,13 +14,12 @@ enumerated list.  Results are sorted by ``tuple(sorted(extension))``.
 
 from __future__ import annotations
 
-import importlib.util
 from collections.abc import Iterable
 from dataclasses import dataclass
 from types import ModuleType
 from typing import Literal
 
-from reasoning import native
+from reasoning import bipolar, native
 from reasoning.asp import engine as asp
 from reasoning.engine import Engine
 from reasoning.framework import AF
@@ -61,11 +60,7 @@ def _engines(engine: str) -> tuple[Engine, ...]:
 
 
 def _bipolar(semantics: str) -> ModuleType | None:
-    """``reasoning.bipolar`` if it exists and defines ``semantics``, else ``None``."""
-    if importlib.util.find_spec("reasoning.bipolar") is None:
-        return None
-    from reasoning import bipolar
-
+    """``reasoning.bipolar`` when it defines ``semantics`` (a bipolar code), else ``None``."""
     return bipolar if semantics in bipolar.BIPOLAR_SEMANTICS else None
 
 
