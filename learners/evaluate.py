@@ -28,8 +28,17 @@ from learners.aabl import AABL
 from learners.abl import ABL
 from learners.datasets import DATASETS
 from learners.datasets import stream as data_stream
+from learners.multi_success import RewardABL
 from learners.peers import PEERS
-from learners.scenarios import BEHAVIOURS, ceiling_curve, episode, scenario
+from learners.scenarios import (
+    BEHAVIOURS,
+    ceiling_curve,
+    episode,
+    multi_episode,
+    reward,
+    scenario,
+    seen_keys,
+)
 
 ABL_MAX_FEATURES = 16
 """ABL keeps every combination of every instance (2^n per step, §3.4.3); past
@@ -38,6 +47,7 @@ this many features a run takes hours and ABL is reported as not run."""
 METHODS: dict[str, Callable[[int], Any]] = {
     "abl": lambda seed: ABL(seed=seed),
     "aabl": lambda seed: AABL(seed=seed),
+    "abl_eps": lambda seed: RewardABL(seed=seed),
     **PEERS,
 }
 
@@ -50,6 +60,8 @@ class Task:
     runs: int
     attempts: int
     seed: int
+    table: str = "joint"
+    successes: str = "single"
 
     @property
     def is_data(self) -> bool:
@@ -59,7 +71,10 @@ class Task:
         rng = random.Random(f"{self.seed}/{run}")
         if self.is_data:
             return data_stream(self.name, rng, self.attempts)
-        return scenario(self.name).stream(rng, self.attempts)
+        sc = scenario(self.name, self.table)
+        if self.successes == "multi":
+            return sc.multi_stream(rng, self.attempts)
+        return sc.stream(rng, self.attempts)
 
     def behaviours(self, stream: list[tuple[dict[str, str], str]]) -> tuple[str, ...]:
         """The order in which the environment tries behaviours (§2.4.10)."""
@@ -69,12 +84,24 @@ class Task:
 
 
 def run_once(learner: Any, stream: list, behaviours: tuple[str, ...]) -> list[int]:
-    """One online run: 1 where the learner's guess was the best behaviour."""
+    """One online run: 1 where the learner's guess was the best behaviour.
+
+    On a multi-success stream (§2.4.10) the attempt follows
+    :func:`scenarios.multi_episode`; :class:`RewardABL` also learns the reward
+    (Eq. 2.19) and which behaviours failed, the others the behaviour that
+    succeeded."""
     out = []
     for x, y in stream:
-        ok, found, _ = episode(learner.predict_one(x), y, behaviours)
+        choice = learner.predict_one(x)
+        if isinstance(y, frozenset):
+            ok, found, tried = multi_episode(choice, y, behaviours)
+        else:
+            ok, found, tried = episode(choice, y, behaviours)
         out.append(int(ok))
-        learner.learn_one(x, found)
+        if isinstance(learner, RewardABL):
+            learner.learn_one(x, found, reward=reward(found), failed=tried[:-1])
+        else:
+            learner.learn_one(x, found)
     return out
 
 
@@ -83,11 +110,11 @@ def _rss_mb() -> float:
         return int(f.read().split()[1]) * resource.getpagesize() / 2**20
 
 
-def _method_child(method: str, task: Task, queue: Any) -> None:
-    """Run every run of ``method`` and put the raw results on ``queue``."""
+def _method_child(method: str, task: Task, runs: int, queue: Any) -> None:
+    """Run the first ``runs`` runs of ``method`` and put the raw results on ``queue``."""
     start_rss = _rss_mb()
     successes, seconds, stored = [], 0.0, []
-    for run in range(task.runs):
+    for run in range(runs):
         stream = task.stream(run)
         learner = METHODS[method](task.seed + run)
         t0 = time.perf_counter()
@@ -119,11 +146,35 @@ def summarise(successes: list[list[int]]) -> dict[str, Any]:
     }
 
 
+BREAKDOWN_SPLIT = 30
+"""The per-step breakdown separates the first 30 attempts (``acc_at_30``) from the rest."""
+
+
+def breakdown(task: Task, successes: list[list[int]]) -> dict[str, dict[str, float]] | None:
+    """Where a method's successes and failures come from (a per-step analysis):
+    per run, the mean number of attempts whose relevant key had been seen
+    before in the run (an oracle answers those) or not, split into successes
+    and failures, for the first 30 attempts and for the rest."""
+    if task.is_data:
+        return None
+    sc = scenario(task.name, task.table)
+    out = {
+        part: dict.fromkeys(("seen_ok", "seen_wrong", "unseen_ok", "unseen_wrong"), 0.0)
+        for part in ("first_30", "after_30")
+    }
+    for run, row in enumerate(successes):
+        for t, (seen, ok) in enumerate(zip(seen_keys(task.stream(run), sc), row, strict=True)):
+            part = "first_30" if t < BREAKDOWN_SPLIT else "after_30"
+            kind = f"{'seen' if seen else 'unseen'}_{'ok' if ok else 'wrong'}"
+            out[part][kind] += 1 / len(successes)
+    return out
+
+
 def ceilings(task: Task) -> dict[str, dict[str, Any]]:
     """The oracle ceilings of a robot scenario on the very streams of the run."""
     if task.is_data:
         return {}
-    sc = scenario(task.name)
+    sc = scenario(task.name, task.table)
     out = {}
     for name, guessing in (("ceiling", False), ("ceiling_guess", True)):
         rows = [ceiling_curve(task.stream(r), sc, guessing) for r in range(task.runs)]
@@ -140,8 +191,16 @@ def ceilings(task: Task) -> dict[str, dict[str, Any]]:
     return out
 
 
-def evaluate(task: Task, methods: list[str], on_tick: Callable[[str], None] | None = None) -> dict:
-    """Evaluate ``methods`` on ``task``; the JSON-ready result of ``seewhy learn``."""
+def evaluate(
+    task: Task,
+    methods: list[str],
+    on_tick: Callable[[str], None] | None = None,
+    abl_runs: int | None = None,
+) -> dict:
+    """Evaluate ``methods`` on ``task``; the JSON-ready result of ``seewhy learn``.
+
+    ``abl_runs`` evaluates ABL, whose cost grows as 2^features, on only the first
+    that many of the runs (the same streams the other methods see first)."""
     unknown = [m for m in methods if m not in METHODS]
     if unknown:
         raise ValueError(f"unknown methods {unknown}; known: {', '.join(METHODS)}")
@@ -149,11 +208,12 @@ def evaluate(task: Task, methods: list[str], on_tick: Callable[[str], None] | No
     results: dict[str, Any] = {}
     ctx = mp.get_context("fork")
     for method in methods:
-        if method == "abl" and features > ABL_MAX_FEATURES:
+        if method.startswith("abl") and features > ABL_MAX_FEATURES:
             results[method] = {"skipped": f"{features} features: 2^{features} combinations a step"}
             continue
+        runs = min(task.runs, abl_runs or task.runs) if method.startswith("abl") else task.runs
         queue = ctx.Queue()
-        child = ctx.Process(target=_method_child, args=(method, task, queue))
+        child = ctx.Process(target=_method_child, args=(method, task, runs, queue))
         child.start()
         while True:
             kind, _, payload = queue.get()
@@ -165,12 +225,16 @@ def evaluate(task: Task, methods: list[str], on_tick: Callable[[str], None] | No
         successes, seconds, stored, peak = payload
         results[method] = {
             **summarise(successes),
-            "seconds_per_run": seconds / task.runs,
+            "runs": runs,
+            "seconds_per_run": seconds / runs,
             "peak_rss_mb": peak,
             "arguments_stored": statistics.fmean(stored) if stored else None,
+            "breakdown": breakdown(task, successes),
         }
     return {
         "task": task.name,
+        "table": task.table,
+        "successes": task.successes,
         "runs": task.runs,
         "attempts": task.attempts,
         "seed": task.seed,

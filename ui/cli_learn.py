@@ -21,6 +21,7 @@ from learners.abl import ABL
 from learners.datasets import DATASETS
 from learners.evaluate import METHODS, Task, evaluate, run_once
 from learners.explain import explain_prediction
+from learners.multi_success import RewardABL
 from learners.persistence import META
 from learners.plots import learning_curves
 from ui.iccma import BadInput, bad_input
@@ -31,7 +32,7 @@ KbUrl = Annotated[
     str | None,
     typer.Option("--kb", envvar="SEEWHY_KB", help="KB URL (default sqlite:///seewhy.db)."),
 ]
-LEARNERS = {"abl": ABL, "aabl": AABL}
+LEARNERS = {"abl": ABL, "aabl": AABL, "abl-eps": RewardABL}
 
 
 def learn(
@@ -40,10 +41,19 @@ def learn(
         "abl,aabl,ht,hat,arf,nb,knn,bandit"
     ),
     runs: Annotated[int, typer.Option(help="Independent runs.")] = 10,
+    abl_runs: Annotated[
+        int | None, typer.Option(help="Run ABL (exponential) on only the first N runs.")
+    ] = None,
     attempts: Annotated[
         int | None, typer.Option(help="Attempts per run (default 200; data sets: thesis count).")
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the streams.")] = 0,
+    table: Annotated[
+        str, typer.Option(help="Scenarios: 'joint' table over the relevant keys, or 'path'.")
+    ] = "joint",
+    successes: Annotated[
+        str, typer.Option(help="Scenarios: 'single' best behaviour, or 'multi' (§2.4.10).")
+    ] = "single",
     json_file: Annotated[Path | None, typer.Option("--json", help="Write results here.")] = None,
     plot: Annotated[Path | None, typer.Option(help="Write the learning curves (PNG).")] = None,
 ) -> None:
@@ -51,7 +61,9 @@ def learn(
     with bad_input("seewhy learn"):
         names = [m.strip() for m in methods.split(",") if m.strip()]
         default = DATASETS[scenario][1] if scenario in DATASETS else 200
-        task = Task(scenario, runs, attempts or default, seed)
+        if successes not in ("single", "multi"):
+            raise BadInput(f"--successes must be single or multi, not {successes!r}")
+        task = Task(scenario, runs, attempts or default, seed, table, successes)
         try:
             task.stream(0)
         except ValueError as exc:
@@ -63,12 +75,21 @@ def learn(
             TimeElapsedColumn(),
         )
         with Progress(*columns, console=out, transient=True) as progress:
-            bars = {m: progress.add_task(m, total=runs) for m in names}
+            bars = {
+                m: progress.add_task(
+                    m, total=min(runs, abl_runs or runs) if m.startswith("abl") else runs
+                )
+                for m in names
+            }
             try:
-                result = evaluate(task, names, on_tick=lambda m: progress.advance(bars[m]))
+                result = evaluate(
+                    task, names, on_tick=lambda m: progress.advance(bars[m]), abl_runs=abl_runs
+                )
             except ValueError as exc:
                 raise BadInput(str(exc)) from None
     out.print(results_table(result))
+    if result["ceilings"]:
+        out.print(breakdown_table(result))
     if json_file is not None:
         json_file.write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
     if plot is not None:
@@ -77,16 +98,21 @@ def learn(
 
 def results_table(result: dict) -> Table:
     """The summary table of an evaluation result."""
-    table = Table(title=f"{result['task']}: {result['runs']} runs × {result['attempts']} attempts")
-    for col in ("method", "acc@30", "final", "std", "s/run", "peak MB", "arguments"):
+    table_kind = "" if result.get("table", "joint") == "joint" else f" ({result['table']} table)"
+    if result.get("successes") == "multi":
+        table_kind += " (multi-success)"
+    title = f"{result['task']}{table_kind}: {result['runs']} runs × {result['attempts']} attempts"
+    table = Table(title=title)
+    for col in ("method", "runs", "acc@30", "final", "std", "s/run", "peak MB", "arguments"):
         table.add_column(col, justify="left" if col == "method" else "right")
     for name, r in {**result["methods"], **result["ceilings"]}.items():
         if "skipped" in r:
-            table.add_row(name, "-", "-", "-", "-", "-", r["skipped"])
+            table.add_row(name, "-", "-", "-", "-", "-", "-", r["skipped"])
             continue
         stored = r.get("arguments_stored")
         table.add_row(
             name,
+            str(r.get("runs", result["runs"])),
             f"{r['acc_at_30']:.3f}",
             f"{r['acc_final']:.3f}",
             f"{r['std_final']:.3f}" if "std_final" in r else "-",
@@ -94,6 +120,19 @@ def results_table(result: dict) -> Table:
             f"{r['peak_rss_mb']:.1f}" if "peak_rss_mb" in r else "-",
             "-" if stored is None else f"{stored:.0f}",
         )
+    return table
+
+
+def breakdown_table(result: dict) -> Table:
+    """Per-step analysis: attempts per run on keys seen before or not, right or wrong."""
+    table = Table(title="per-step analysis: attempts per run whose relevant key was seen before")
+    kinds = ("seen_ok", "seen_wrong", "unseen_ok", "unseen_wrong")
+    for col in ("method", "attempts", *kinds):
+        table.add_column(col, justify="left" if col == "method" else "right")
+    for name, r in result["methods"].items():
+        for part, span in (("first_30", "1–30"), ("after_30", "31–")):
+            if r.get("breakdown"):
+                table.add_row(name, span, *(f"{r['breakdown'][part][k]:.1f}" for k in kinds))
     return table
 
 

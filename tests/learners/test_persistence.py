@@ -8,6 +8,7 @@ import pytest
 
 from learners.aabl import AABL
 from learners.abl import ABL
+from learners.multi_success import RewardABL
 from learners.scenarios import episode, scenario
 
 
@@ -19,7 +20,7 @@ def _trained(cls, n=60):
     return learner, stream[n:]
 
 
-@pytest.mark.parametrize("cls", [ABL, AABL])
+@pytest.mark.parametrize("cls", [ABL, AABL, RewardABL])
 def test_round_trip_predicts_exactly_as_before_and_keeps_learning(kb, cls):
     learner, rest = _trained(cls)
     learner.save(kb, "robot")
