@@ -25,7 +25,10 @@ def learning_curves(result: dict[str, Any], path: Path) -> None:
     ax.set_xlabel("recovery attempts" if result["ceilings"] else "instances")
     ax.set_ylabel("accuracy")
     ax.set_ylim(0, 1)
-    ax.set_title(f"{result['task']}: {result['runs']} runs")
+    reading = "" if result.get("table", "joint") == "joint" else f", {result['table']} table"
+    reading += ", multi-success" if result.get("successes") == "multi" else ""
+    task = f"scenario {result['task']}" if result["ceilings"] else result["task"]
+    ax.set_title(f"{task}{reading}: {result['runs']} runs")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, ncol=2)
     fig.tight_layout()
