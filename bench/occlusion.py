@@ -1,14 +1,24 @@
 """Occlusion experiment of thesis §6.5.3.1 (Table 6.4) on the synthetic views.
 
-Train on complete views, test on held-out complete views and on the same views
-rotated at random and cut by a plane (:func:`perception.recognise.occlude`);
-k-fold by object instance. Methods: ``parts_aabl`` (part segmentation → SDT-BP clean-up → AABL,
-:class:`perception.recognise.Recogniser`),
-``local_hdp`` (whole-object Local-HDP, chapter 4) and ``good_nn`` (GOOD +
-nearest neighbour). Also prints the part mIoU (category known) on the complete
-test views with and without the SDT-BP clean-up.
+Train on complete views only; test on the held-out complete views and on the
+same views rotated at random and cut by a plane
+(:func:`perception.recognise.occlude`). K-fold cross-validation grouped by
+object instance: every (category, instance) goes to one fold (instances are
+shuffled within each category and dealt round-robin over the folds, so each
+fold holds about ``categories × per_category / folds`` instances from most
+categories). Methods, all in the same run on the same folds:
 
-    python bench/occlusion.py --json bench/occlusion.json [--folds 2 --per-category 4]
+* ``parts_aabl`` — part segmentation with the local-to-global descriptor →
+  one-object interpretation + SDT-BP clean-up → part facts → AABL
+  (:class:`perception.recognise.Recogniser`, thesis §6.5.3);
+* ``local_hdp`` — whole-object Local-HDP over a spin-image dictionary
+  (chapter 4, the thesis's Table 6.4 peer);
+* ``good_nn`` — GOOD descriptor + nearest neighbour.
+
+Output JSON: ``{"complete": {method: accuracy}, "occluded": {method: accuracy},
+"per_fold": [...], "protocol": {...}, "seconds": ...}`` (means over folds).
+
+    python bench/occlusion.py --json bench/occlusion.json [--folds 10 --per-category 6]
 """
 
 from __future__ import annotations
@@ -20,6 +30,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 # Run as a script, this folder (holding bench/perception.py) would shadow the package.
 _HERE = Path(__file__).resolve().parent
@@ -28,72 +40,112 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 from perception.bow import build_dictionary  # noqa: E402
 from perception.evaluate import describe  # noqa: E402
 from perception.local_hdp import LocalHDP  # noqa: E402
-from perception.parts import mean_iou  # noqa: E402
 from perception.peers import NearestNeighbour  # noqa: E402
-from perception.recognise import Recogniser, cleanup, occlude  # noqa: E402
+from perception.recognise import Recogniser, occlude  # noqa: E402
 from perception.synthetic import CATEGORIES, View, generate_dataset  # noqa: E402
 
 METHODS = ("parts_aabl", "local_hdp", "good_nn")
+console = Console(stderr=True)
 
 
-def _fold(train: list[View], tests: dict[str, list[View]]) -> dict[str, dict[str, float]]:
+def fold_of(views: list[View], folds: int, rng: np.random.Generator) -> dict[tuple, int]:
+    """Fold of each (category, instance): shuffled per category, dealt round-robin
+    over the folds continuing from one category to the next."""
+    out: dict[tuple, int] = {}
+    k = 0
+    for cat in dict.fromkeys(v.category for v in views):
+        instances = sorted({v.instance for v in views if v.category == cat})
+        for inst in rng.permutation(instances):
+            out[(cat, int(inst))] = k % folds
+            k += 1
+    return out
+
+
+def run_fold(train: list[View], tests: dict[str, list[View]], step) -> dict[str, dict[str, float]]:
+    """Teach every method ``train``; accuracy of each on each test set."""
     rec = Recogniser()
     for v in train:
         rec.teach_view(v)
+    step()
     described = describe(train)
     dictionary = build_dictionary(described.spins)
     hdp, nn = LocalHDP(dictionary.size), NearestNeighbour("good")
     for x, y in zip(described.features(dictionary), described.labels, strict=True):
         hdp.teach(x, y)
         nn.teach(x, y)
+    step()
     out: dict[str, dict[str, float]] = {}
     for name, views in tests.items():
         d = describe(views)
-        xs = d.features(dictionary)
-        truth = d.labels
+        xs, truth = d.features(dictionary), d.labels
+        hits = []
+        for v in views:
+            hits.append(rec.see(v.points).category == v.category)
+            step()
+        pairs = list(zip(xs, truth, strict=True))
         out[name] = {
-            "parts_aabl": np.mean([rec.see(v.points).category == v.category for v in views]),
-            "local_hdp": np.mean([hdp.ask(x)[0] == y for x, y in zip(xs, truth, strict=True)]),
-            "good_nn": np.mean([nn.ask(x)[0] == y for x, y in zip(xs, truth, strict=True)]),
+            "parts_aabl": float(np.mean(hits)),
+            "local_hdp": float(np.mean([hdp.ask(x)[0] == y for x, y in pairs])),
+            "good_nn": float(np.mean([nn.ask(x)[0] == y for x, y in pairs])),
+            "n": len(views),
         }
-    miou = {"raw": [], "sdtbp": []}
-    for v in tests["complete"]:
-        seg = rec.segmenter.segment(v.points, v.category)
-        t = [v.part_names[i] for i in v.parts]
-        for key, s in (("raw", seg), ("sdtbp", cleanup(v.points, seg))):
-            miou[key].append(mean_iou(t, [p for _, p in s.point_parts()], v.part_names))
-    out["miou"] = {k: float(np.mean(m)) for k, m in miou.items()}
     return out
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", required=True)
-    ap.add_argument("--folds", type=int, default=2)
-    ap.add_argument("--per-category", type=int, default=4)
+    ap.add_argument("--folds", type=int, default=10)
+    ap.add_argument("--per-category", type=int, default=6)
     ap.add_argument("--views", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--categories", default=",".join(CATEGORIES))
     a = ap.parse_args()
-    views = generate_dataset(list(CATEGORIES), a.per_category, a.views, seed=a.seed)
+    start = time.perf_counter()
+    categories = a.categories.split(",")
+    views = generate_dataset(categories, a.per_category, a.views, seed=a.seed)
     rng = np.random.default_rng(a.seed)
-    fold_of = {c: rng.permutation(a.per_category) % a.folds for c in CATEGORIES}
-    results = []
-    for k in range(a.folds):
-        start = time.perf_counter()
-        test = [v for v in views if fold_of[v.category][v.instance] == k]
-        train = [v for v in views if fold_of[v.category][v.instance] != k]
-        occluded = [
-            View(occlude(v.points, rng), v.parts, v.category, v.part_names, v.instance, v.view)
-            for v in test
-        ]
-        results.append(_fold(train, {"complete": test, "occluded": occluded}))
-        print(f"fold {k}: {results[-1]} ({time.perf_counter() - start:.0f} s)", flush=True)
-    summary = {
-        key: {m: float(np.mean([r[key][m] for r in results])) for m in results[0][key]}
-        for key in ("complete", "occluded", "miou")
+    folds = fold_of(views, a.folds, rng)
+    per_fold = []
+    columns = (
+        TextColumn("{task.description}"),
+        BarColumn(),
+        TextColumn("{task.completed}/{task.total}"),
+        TimeElapsedColumn(),
+    )
+    total = 2 * a.folds + 2 * len(views)  # two teaching steps per fold, two tests per view
+    with Progress(*columns, console=console) as progress:
+        task = progress.add_task("occlusion", total=total)
+        for k in range(a.folds):
+            t0 = time.perf_counter()
+            progress.update(task, description=f"fold {k + 1}/{a.folds}")
+            test = [v for v in views if folds[(v.category, v.instance)] == k]
+            train = [v for v in views if folds[(v.category, v.instance)] != k]
+            occluded = [
+                View(occlude(v.points, rng), v.parts, v.category, v.part_names, v.instance, v.view)
+                for v in test
+            ]
+            tests = {"complete": test, "occluded": occluded}
+            r = run_fold(train, tests, lambda: progress.advance(task))
+            r["seconds"] = round(time.perf_counter() - t0, 1)
+            per_fold.append(r)
+            acc = "  ".join(
+                f"{s}: " + " ".join(f"{m} {r[s][m]:.2f}" for m in METHODS)
+                for s in ("complete", "occluded")
+            )
+            progress.console.print(f"fold {k + 1}: {acc} ({r['seconds']:.0f} s)")
+    summary: dict = {
+        key: {m: round(float(np.mean([r[key][m] for r in per_fold])), 4) for m in METHODS}
+        for key in ("complete", "occluded")
     }
-    summary["protocol"] = vars(a) | {"categories": len(CATEGORIES)}
-    print(json.dumps(summary, indent=1))
+    summary["std"] = {
+        key: {m: round(float(np.std([r[key][m] for r in per_fold])), 4) for m in METHODS}
+        for key in ("complete", "occluded")
+    }
+    summary["per_fold"] = per_fold
+    summary["protocol"] = vars(a) | {"categories": len(categories), "views_total": len(views)}
+    summary["seconds"] = round(time.perf_counter() - start, 1)
+    print(json.dumps({k: summary[k] for k in ("complete", "occluded", "std", "seconds")}, indent=1))
     with open(a.json, "w") as fh:
         json.dump(summary, fh, indent=1)
 

@@ -10,17 +10,24 @@ histograms are concatenated in the order GOOD prescribes: the projection with
 the largest entropy first, then the remaining two by decreasing variance.
 
 The global-to-local "pinpoint" descriptor of thesis §6.4.2 keeps the same
-frame and bins but gives every point p the weight of Eq. 6.4,
-``((1 − d)/l)²`` with ``d = ‖p − p*‖`` the distance in metres to the keypoint
-p*, so the histograms locate p* on the object. The equation is used as printed
-(d in metres, not d/l); the per-projection normalisation cancels the 1/l².
+frame and bins but gives every point p a weight that falls with its distance
+``d = ‖p − p*‖`` to the keypoint p*, so the histograms locate p* on the
+object. Eq. 6.4 is printed as ``bin = Σ ((1 − d)/l)²``; taken literally it
+subtracts a length in metres from the pure number 1, and on table-top objects
+(d ≪ 1 m) it gives almost the same weight to every point, so the descriptor
+hardly depends on the keypoint at all. We read it as the only dimensionally
+consistent form, the distance normalised by the support length l of
+Eq. 6.2–6.3: ``w(p) = max(0, 1 − d/l)²`` — weight 1 at the keypoint, falling
+to 0 at distance l (the clamp only matters for the few points farther than l
+along a bounding-box diagonal, where the unclamped square would rise again).
 The pinpoint projections keep the order chosen for the whole object, so all
-keypoints of one object share it.
+keypoints of one object share it, and each projection is normalised to sum 1.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import csr_matrix
 
 from perception.reference_frame import to_frame
 
@@ -49,11 +56,11 @@ def _projection_order(hists: np.ndarray) -> np.ndarray:
 def _histograms(cell: np.ndarray, weights: np.ndarray, n_bins: int) -> np.ndarray:
     """(K, 3, n*n) weighted projection histograms for K weight vectors (K, N)."""
     out = np.empty((weights.shape[0], 3, n_bins * n_bins))
+    rows = np.arange(len(cell))
     for k, (a, b) in enumerate(_PLANES):
         flat = cell[:, a] * n_bins + cell[:, b]
-        onehot = np.zeros((len(flat), n_bins * n_bins))
-        onehot[np.arange(len(flat)), flat] = 1.0
-        out[:, k] = weights @ onehot
+        onehot = csr_matrix((np.ones(len(flat)), (rows, flat)), shape=(len(flat), n_bins * n_bins))
+        out[:, k] = (onehot.T @ weights.T).T
     return out
 
 
@@ -65,14 +72,26 @@ def good_descriptor(points: np.ndarray, n_bins: int = 15) -> np.ndarray:
     return hists[_projection_order(hists)].ravel()
 
 
-def pinpoint_descriptors(points: np.ndarray, keypoints: np.ndarray, n_bins: int = 5) -> np.ndarray:
+def pinpoint_descriptors(
+    points: np.ndarray,
+    keypoints: np.ndarray,
+    n_bins: int = 5,
+    signs: tuple[float, float] = (1.0, 1.0),
+) -> np.ndarray:
     """Thesis Eq. 6.2–6.4: one global-to-local descriptor (length 3·n²) per
-    keypoint index, each projection normalised to sum 1."""
+    keypoint index, each projection normalised to sum 1; point weights
+    ``max(0, 1 − d/l)²`` (Eq. 6.4 with d normalised by l, see the module notes).
+
+    ``signs`` multiplies the frame's X and Y axes (Z = X × Y follows, so the
+    frame stays right-handed): the four choices are the four frames PCA cannot
+    tell apart, of which GOOD's sign rule picks (1, 1)."""
     local = to_frame(points)
+    sx, sy = signs
+    local = local * np.array([sx, sy, sx * sy])
     cell, length = _bins(local, n_bins)
     order = _projection_order(_histograms(cell, np.ones((1, len(points))), n_bins)[0])
     d = np.linalg.norm(points[None, :, :] - points[keypoints][:, None, :], axis=2)
-    weights = ((1.0 - d) / length) ** 2
+    weights = np.maximum(1.0 - d / length, 0.0) ** 2
     hists = _histograms(cell, weights, n_bins)
     hists /= np.maximum(hists.sum(axis=2, keepdims=True), 1e-300)
     return hists[:, order].reshape(len(keypoints), -1)

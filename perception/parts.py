@@ -20,10 +20,32 @@ hyper-parameters are :class:`perception.local_hdp.HDPConfig`'s.
 
 Metrics (§6.5.2): per-part IoU and the mean over a category's parts with the
 ShapeNet convention — a part absent from both prediction and truth has IoU 1.
+
+Parameters were checked on a validation set only (synthetic seed 1, all 13
+categories, 4 instances × 2 views, 2-fold by instance; the benchmarks use
+seeds 0 and 2). With Eq. 6.4 read as ``max(0, 1 − d/l)²``
+(:mod:`perception.good`) mean mIoU rose from 0.710 to 0.751; voxel size
+(0.05/0.1), spin image width (4/6/12), pinpoint bins (4/8/10), quantum
+(30/120/240), the pinpoint share of the counts (0/0.25/0.5/2), HDP η
+(0.1/2), T (1/2), K (30), α (0.1), γ (5/20), several passes or smaller
+chunks all stayed within 0.71–0.77, inside the noise of this small
+validation set, so the defaults are kept.
+
+Beyond the thesis, ``PartConfig.frame_search`` (off by default): on partial
+single views GOOD's sign rule flips the PCA frame between views of the same
+object (a chair's back lands at +x in some views and at −x in others), and
+the pinpoint descriptor — which the thesis computes on complete, aligned
+ShapeNet models — then contradicts itself across views. With the option, a
+taught view's pinpoint frame is the one of the four PCA sign choices
+(:data:`FRAMES`) under which the category's existing part models explain its
+true labels best, and a view to segment takes the frame whose best labels
+have the highest total bound. Validation mIoU 0.751 → 0.803 (knife 0.43 →
+0.91, table 0.67 → 0.77, chair 0.34 → 0.51; mug 0.62 → 0.53).
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
@@ -45,7 +67,12 @@ Label = tuple[str, str]
 
 @dataclass(frozen=True)
 class PartConfig:
-    """Feature-layer parameters; ``voxel`` is a fraction of the view extent."""
+    """Feature-layer parameters; ``voxel`` is a fraction of the view extent.
+
+    ``quantum``: counts carried by the spin image of a keypoint;
+    ``pinpoint_weight``: the pinpoint descriptor's counts relative to it;
+    ``frame_search``: choose the pinpoint frame among the four PCA sign
+    choices by likelihood (an extension, see the module notes)."""
 
     voxel: float = 0.07
     image_width: int = 8
@@ -53,6 +80,8 @@ class PartConfig:
     quantum: float = 60.0
     normal_k: int = 12
     pinpoint: bool = True
+    pinpoint_weight: float = 1.0
+    frame_search: bool = False
 
 
 @dataclass(frozen=True)
@@ -63,17 +92,31 @@ class PointDocuments:
     counts: np.ndarray
 
 
-def point_documents(points: np.ndarray, config: PartConfig = PartConfig()) -> PointDocuments:
+FRAMES = ((1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0))
+"""Sign choices of the pinpoint frame's X and Y axes (see :func:`pinpoint_descriptors`)."""
+
+
+def point_documents(
+    points: np.ndarray,
+    config: PartConfig = PartConfig(),
+    frames: Sequence[tuple[float, float]] = ((1.0, 1.0),),
+) -> PointDocuments | list[PointDocuments]:
     """§6.4.1–6.4.2: one bag of words per voxel-grid keypoint — the spin image
-    bins, then (with ``config.pinpoint``) the pinpoint bins scaled so that each
-    descriptor carries ``quantum`` counts, rounded to integers."""
+    bins, then (with ``config.pinpoint``) the pinpoint bins, the spin image
+    scaled to carry ``quantum`` counts and the pinpoint descriptor
+    ``pinpoint_weight · quantum``, rounded to integers. With several
+    ``frames`` (pinpoint axis signs) a list, one per frame, sharing the spin block."""
     normals = estimate_normals(points, config.normal_k)
     keys = voxel_keypoints(points, config.voxel * view_extent(points))
-    blocks = [local_to_global_spin_images(points, normals, keys, config.image_width)]
-    if config.pinpoint:
-        blocks.append(pinpoint_descriptors(points, keys, config.pinpoint_bins) / 3.0)
-    counts = np.rint(np.concatenate(blocks, axis=1) * config.quantum)
-    return PointDocuments(keys, counts)
+    spin = local_to_global_spin_images(points, normals, keys, config.image_width)
+    out = []
+    for signs in frames:
+        blocks = [spin]
+        if config.pinpoint:
+            pin = pinpoint_descriptors(points, keys, config.pinpoint_bins, signs)
+            blocks.append(pin * (config.pinpoint_weight / 3.0))
+        out.append(PointDocuments(keys, np.rint(np.concatenate(blocks, axis=1) * config.quantum)))
+    return out[0] if len(frames) == 1 else out
 
 
 def vocab_size(config: PartConfig) -> int:
@@ -103,14 +146,38 @@ def _docs(counts: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
 
 @dataclass
 class PartSegmenter:
-    """Open-ended part segmenter: one online HDP per (category, part) (§6.4.3)."""
+    """Open-ended part segmenter: one online HDP per (category, part) (§6.4.3).
+
+    ``passes``: update sweeps over each taught view's documents (Algorithm
+    6.1's "while stopping criterion is not met"; 1 = one online step per chunk)."""
 
     config: PartConfig = PartConfig()
     hdp: HDPConfig = HDPConfig(K=10, T=4, max_iter=40)
     seed: int = 0
     chunk: int = 64
+    passes: int = 1
     models: dict[Label, OnlineHDP] = field(default_factory=dict)
     documents: dict[Label, int] = field(default_factory=dict)
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def _documents(self, points: np.ndarray) -> list[PointDocuments]:
+        """:func:`point_documents` in every frame searched (one unless
+        ``config.frame_search``), remembered for the last few clouds (a view
+        the teacher corrects is taught right after it was segmented)."""
+        points = np.ascontiguousarray(points, dtype=float)
+        key = (
+            points.shape,
+            hashlib.blake2b(points.tobytes(), digest_size=16).digest(),
+            self.config,
+        )
+        if key not in self._cache:
+            while len(self._cache) >= 4:
+                self._cache.pop(next(iter(self._cache)))
+            search = self.config.frame_search and self.config.pinpoint
+            frames = FRAMES if search else FRAMES[:1]
+            docs = point_documents(points, self.config, frames)
+            self._cache[key] = docs if search else [docs]
+        return self._cache[key]
 
     @property
     def labels(self) -> list[Label]:
@@ -130,16 +197,36 @@ class PartSegmenter:
         """Teach a labelled cloud: ``parts[i]`` names point ``i``'s part. Each
         part's keypoint documents update only that part's model (new labels are
         created on the fly), in chunks of ``chunk`` with |c| = documents so far."""
-        docs = point_documents(points, self.config)
-        names = np.asarray(parts, dtype=object)[docs.keypoints]
+        frames = self._documents(points)
+        names = np.asarray(parts, dtype=object)[frames[0].keypoints]
+        docs = frames[0]
+        known = [(category, str(p)) in self.models for p in names]
+        if len(frames) > 1 and any(known):
+            # Frame search: teach in the frame where this category's models
+            # already explain the true labels best (aligns views to one frame).
+            labels = list(dict.fromkeys(lab for lab in self.labels if lab[0] == category))
+            col = np.array(
+                [
+                    labels.index((category, str(p))) if k else -1
+                    for p, k in zip(names, known, strict=True)
+                ]
+            )
+            rows = np.flatnonzero(col >= 0)
+            scores = [
+                self.loglik(f.counts[rows], labels)[np.arange(len(rows)), col[rows]].sum()
+                for f in frames
+            ]
+            docs = frames[int(np.argmax(scores))]
         for part in dict.fromkeys(names):
             label = (category, str(part))
             model = self._model(label)
             rows = docs.counts[names == part]
-            for start in range(0, len(rows), self.chunk):
-                batch = rows[start : start + self.chunk]
-                self.documents[label] += len(batch)
-                model.update(_docs(batch), self.documents[label])
+            for sweep in range(self.passes):
+                for start in range(0, len(rows), self.chunk):
+                    batch = rows[start : start + self.chunk]
+                    if sweep == 0:
+                        self.documents[label] += len(batch)
+                    model.update(_docs(batch), self.documents[label])
 
     def teach_view(self, view: View) -> None:
         """:meth:`teach` with a synthetic view's own part names."""
@@ -174,6 +261,7 @@ class PartSegmenter:
             "hdp": asdict(self.hdp),
             "seed": self.seed,
             "chunk": self.chunk,
+            "passes": self.passes,
             "labels": [[*lab, self.documents[lab]] for lab in self.models],
         }
         (directory / "parts.json").write_text(json.dumps(header, indent=1))
@@ -187,6 +275,7 @@ class PartSegmenter:
             HDPConfig(**header["hdp"]),
             header["seed"],
             header["chunk"],
+            header.get("passes", 1),
         )
         for i, (category, part, documents) in enumerate(header["labels"]):
             with np.load(directory / f"parts_{i:04d}.npz") as blob:
@@ -200,8 +289,10 @@ class PartSegmenter:
         if not self.models:
             raise ValueError("nothing taught yet")
         labels = [lab for lab in self.labels if category is None or lab[0] == category]
-        docs = point_documents(points, self.config)
-        ll = self.loglik(docs.counts, labels)
+        frames = self._documents(points)
+        lls = [self.loglik(f.counts, labels) for f in frames]
+        ll = lls[int(np.argmax([x.max(axis=1).sum() for x in lls]))]
+        docs = frames[0]
         key_labels = ll.argmax(axis=1)
         return Segmentation(
             labels, propagate(points, docs.keypoints, key_labels), docs.keypoints, key_labels, ll

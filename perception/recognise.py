@@ -1,19 +1,25 @@
 """Explain what you see: parts → KB facts → AABL category → explanation (thesis §6.5.3).
 
-:class:`Recogniser` segments a cloud into parts (:mod:`perception.parts`),
-optionally cleans the keypoint labels up with SDT-BP (chapter 5) under a Potts
-cost on the k-NN graph of the keypoints (data cost = −log likelihood, relative
-to each keypoint's best label), turns the segmentation into part features
-``has_<part> = like_<category>`` (§6.5.3: "these segmented parts labels are
-used as the features") plus the object-level ``like = <category>`` (the
-category most keypoints were labelled with), writes one fact per part to the KB (``o has_part
-handle``, object ``like mug``, confidence = the share of that part's keypoints
-that agree), and lets AABL (chapter 3) name the category. The explanation is
-built from :func:`learners.explain.explain_prediction`: the supporting nodes
-that fired for the answer, the rival categories that also had support, and the
-part combinations pruned for supporting more than one category, and — given
-the KB — the expert arguments (§6.1) that concluded the answer, with their
-authors. :func:`occlude` is the random rotation and plane cut of §6.5.3.1.
+:class:`Recogniser` segments a cloud into parts (:mod:`perception.parts`, the
+local-to-global spin-image descriptor only, §6.4.2), interprets the
+segmentation as one object — the category whose part models together explain
+the keypoints best (:func:`category_scores`), then the keypoints labelled
+among that category's parts only (:func:`restrict`) and cleaned up with SDT-BP
+(chapter 5) under a Potts cost on the k-NN graph of the keypoints — and turns
+it into part features ``has_<part> = like_<category>`` (§6.5.3: "these
+segmented parts labels are used as the features") plus the object-level
+``like = <category>``. It writes one fact per part to the KB (``o has_part
+handle``, ``o/handle like mug``; confidences = the part's keypoint share and
+the fraction of its keypoints whose best label among all taught labels agrees)
+and lets AABL (chapter 3, Algorithms 3.1–3.2) name the category. The
+explanation is built from :func:`learners.explain.explain_prediction`: the
+supporting nodes that fired for the answer, the rival categories that also had
+support, the part combinations pruned for supporting more than one category,
+the runner-up category of the interpretation, and — given the KB — the expert
+arguments (§6.1) that concluded the answer, with their authors
+(:func:`add_expert_argument` writes one). :func:`occlude` is the random
+rotation and plane cut of §6.5.3.1. The design choices and the trials behind
+them are in :class:`Recogniser`'s docstring and ``bench/RESULTS.md``.
 """
 
 from __future__ import annotations
@@ -28,7 +34,7 @@ from kb.errors import NotFoundError
 from learners.aabl import AABL
 from learners.base import items_of
 from learners.explain import PredictionExplanation, explain_prediction
-from perception.parts import PartSegmenter, Segmentation, propagate
+from perception.parts import PartConfig, PartSegmenter, Segmentation, propagate
 from perception.sdtbp import belief_propagation, knn_graph
 from perception.synthetic import View
 
@@ -50,7 +56,9 @@ def cleanup(points: np.ndarray, seg: Segmentation, k: int = 8, weight: float = 2
 
 @dataclass(frozen=True)
 class PartFact:
-    """One segmented part: ``part`` looks like that part of ``like``."""
+    """One segmented part: ``part`` looks like that part of ``like``; ``share`` is
+    its fraction of the keypoints, ``confidence`` the fraction of them whose best
+    label among *all* taught (category, part) labels is this one."""
 
     part: str
     like: str
@@ -58,30 +66,69 @@ class PartFact:
     share: float
 
 
-def part_facts(seg: Segmentation, min_share: float = 0.05) -> list[PartFact]:
+MIN_SHARE = 0.05
+"""Smallest keypoint share of a part fact (a stray keypoint or two is no part)."""
+
+
+def category_scores(seg: Segmentation) -> dict[str, float]:
+    """Mean over keypoints of the best log-likelihood (§6.4.4 bound) among each
+    category's parts: how well the category's parts, together, explain the view."""
+    out: dict[str, float] = {}
+    for category in dict.fromkeys(c for c, _ in seg.labels):
+        cols = [j for j, (c, _) in enumerate(seg.labels) if c == category]
+        out[category] = float(seg.loglik[:, cols].max(axis=1).mean())
+    return dict(sorted(out.items(), key=lambda e: -e[1]))
+
+
+def restrict(points: np.ndarray, seg: Segmentation, category: str) -> Segmentation:
+    """The segmentation with only ``category``'s parts competing (argmax of the
+    same log-likelihoods, no second descriptor pass)."""
+    cols = [j for j, (c, _) in enumerate(seg.labels) if c == category]
+    ll = seg.loglik[:, cols]
+    keys = ll.argmax(axis=1)
+    labels = [seg.labels[j] for j in cols]
+    return Segmentation(labels, propagate(points, seg.keypoints, keys), seg.keypoints, keys, ll)
+
+
+def part_facts(
+    seg: Segmentation, min_share: float = MIN_SHARE, full: Segmentation | None = None
+) -> list[PartFact]:
     """Parts holding at least ``min_share`` of the keypoints; each is ``like`` the
-    category most of its keypoints came from (confidence = that fraction)."""
+    category most of its keypoints came from. ``confidence`` is that fraction, or,
+    given the unrestricted segmentation ``full`` of the same keypoints, the
+    fraction whose best label there is (like, part)."""
     by_part: dict[str, Counter[str]] = {}
-    for i in seg.keypoint_labels:
+    rows: dict[str, list[int]] = {}
+    for r, i in enumerate(seg.keypoint_labels):
         category, part = seg.labels[i]
         by_part.setdefault(part, Counter())[category] += 1
+        rows.setdefault(part, []).append(r)
     total = len(seg.keypoint_labels)
     out = []
     for part, votes in by_part.items():
         n = sum(votes.values())
         if n / total >= min_share:
             like, top = votes.most_common(1)[0]
-            out.append(PartFact(part, like, top / n, n / total))
+            conf = top / n
+            if full is not None:
+                best = [full.labels[full.keypoint_labels[r]] for r in rows[part]]
+                conf = sum(b == (like, part) for b in best) / n
+            out.append(PartFact(part, like, conf, n / total))
     return sorted(out, key=lambda f: -f.share)
 
 
-def features(seg: Segmentation, facts: list[PartFact]) -> dict[str, str]:
+def features(facts: list[PartFact], like: str | None = None) -> dict[str, str]:
     """AABL instance: ``has_<part>`` → ``like_<category>`` for each part fact, and
-    ``like`` → the category most keypoints were labelled with (the object-level
-    "like category" fact)."""
-    votes = Counter(seg.labels[i][0] for i in seg.keypoint_labels)
+    ``like`` → the category whose parts explain the view best (the object-level
+    "looks like a …" fact), when given."""
     x = {f"has_{f.part}": f"like_{f.like}" for f in facts}
-    return x | {"like": votes.most_common(1)[0][0]}
+    return x | ({"like": like} if like is not None else {})
+
+
+def taught_features(parts: list[str], category: str) -> dict[str, str]:
+    """The AABL instance of a taught view: its labelled parts, each like that part
+    of its own category, and ``like`` = the category."""
+    return {f"has_{p}": f"like_{category}" for p in dict.fromkeys(parts)} | {"like": category}
 
 
 def _phrase(item: str) -> str:
@@ -92,8 +139,10 @@ def _phrase(item: str) -> str:
     return f"a {name.removeprefix('has_')} like a {value.removeprefix('like_')}"
 
 
-def explanation_text(expl: PredictionExplanation) -> str:
-    """Text like: mug: it has a handle like a mug; 'cup' lost (…); not evidence: …."""
+def explanation_text(expl: PredictionExplanation, scores: dict[str, float] | None = None) -> str:
+    """Text like: mug: it has a handle like a mug; 'cup' lost (…); not evidence: …;
+    with ``scores`` (:func:`category_scores`), the runner-up category's parts and
+    how much worse they explain the view."""
     if expl.prediction is None:
         return "unknown: nothing learned yet"
     support: dict[str, list[str]] = {}
@@ -110,6 +159,12 @@ def explanation_text(expl: PredictionExplanation) -> str:
     pruned = [_phrase(d["argument"]) for d in expl.defeated if " ∧ " not in d["argument"]]
     if pruned:
         text += "; not evidence (seen with several categories): " + ", ".join(pruned)
+    if scores and len(scores) > 1:
+        (best, top), (second, runner) = list(scores.items())[:2]
+        text += (
+            f"; its keypoints fit the parts of a {best} best, then a {second}"
+            f" (mean log-likelihood {top:.1f} vs {runner:.1f})"
+        )
     return text
 
 
@@ -140,47 +195,143 @@ def expert_citations(kb, x: dict[str, str], conclusion: str | None) -> list[str]
     ]
 
 
+def add_expert_argument(
+    kb,
+    name: str,
+    premises: list[str],
+    conclusion: str,
+    *,
+    label: str | None = None,
+    actor: str = "expert",
+    overrule: bool = True,
+) -> int:
+    """§6.1: an expert's argument ``premises → conclusion`` in the ``see:aabl``
+    framework, read by :func:`learners.persistence.read_expert` into AABL as a
+    supporting node that fires whenever its premises hold. With ``overrule`` it
+    also attacks the learned supporting nodes named by its premises (those that
+    exist), so that, in the grounded extension, they no longer fire for
+    anything else. Retract it with ``kb.retract_argument(FRAMEWORK, name)``
+    (its attacks go with it). Returns the transaction id."""
+    learned = {a.name for a in kb.arguments(FRAMEWORK) if a.source == "learner"}
+    with kb.transaction(actor=actor, source="expert", note=f"expert: {label or name}") as tx:
+        tx.add_argument(
+            FRAMEWORK, name, label=label, premises=premises, conclusion=conclusion, source="expert"
+        )
+        for p in premises if overrule else []:
+            if p in learned:
+                tx.add_relation(FRAMEWORK, "attack", name, p, provenance="expert")
+        return tx.txid
+
+
 @dataclass(frozen=True)
 class Seen:
-    """The answer of :meth:`Recogniser.see`."""
+    """The answer of :meth:`Recogniser.see`: the category, the part facts and the
+    AABL instance they make, the explanation (object and text), the segmentation
+    the facts come from (the interpreted category's parts only) and every
+    category's :func:`category_scores`."""
 
     category: str | None
     facts: list[PartFact]
+    features: dict[str, str]
     explanation: PredictionExplanation
     text: str
     segmentation: Segmentation
+    scores: dict[str, float]
+
+
+def _segmenter() -> PartSegmenter:
+    return PartSegmenter(config=PartConfig(pinpoint=False))
 
 
 @dataclass
 class Recogniser:
-    """Part segmenter + optional SDT-BP clean-up + AABL over part features."""
+    """Part segmenter (local-to-global descriptor only) + AABL over part features.
 
-    segmenter: PartSegmenter = field(default_factory=PartSegmenter)
+    Reading of §6.5.3 (and why). Trials on a tuning set disjoint from the
+    benchmark's (synthetic seed 1, 13 categories, 3 instances × 2 views taught,
+    1 held out; the benchmark uses seed 0), more in ``bench/RESULTS.md``:
+
+    * *Descriptor.* "Only the local-to-global descriptor is used for segmenting
+      the occluded objects" (end of §6.4.2): the segmenter is built with
+      ``PartConfig(pinpoint=False)``, since the pinpoint descriptor's PCA frame
+      is not repeatable under a cut (tuning trials, same features: complete
+      1.00 vs 0.85, occluded 0.65 vs 0.39 with the pinpoint bins added). The
+      spin images' support is the visible view's extent, which a cut also
+      changes (×0.35 … ×1.45, mean ×0.87, on the tuning views), so occlusion
+      still distorts the descriptor; a fixed 0.5 m support (trial only, the
+      segmenter has no such option) gave complete 0.96, occluded 0.69.
+    * *Features.* "A number of parts labels (s_1, …, s_n) are segmented for a 3D
+      object view O. These segmented parts labels are used as the features":
+      each part holding ≥ ``min_share`` of the keypoints gives
+      ``has_<part> = like_<category>``, plus ``like = <category>``. The
+      segmentation is interpreted as one object: the category is the one whose
+      parts jointly explain the keypoints best (:func:`category_scores`, each
+      keypoint by its best part of that category), and the part labels are then
+      decided among that category's parts (:func:`restrict`, SDT-BP clean-up).
+      Letting every (category, part) label compete per part gave noisy part
+      categories whose AABL votes out-voted the object-level one (tuning trials:
+      occluded 0.55 vs 0.65, complete 0.92 vs 1.00) — a visible handle alone
+      still identifies a mug: its keypoints are best explained by the mug's
+      handle model. So, without expert knowledge, every feature of a view
+      names the same category and AABL answers it; AABL's part is the
+      argument structure — the explanation and the place where experts' arguments
+      (§6.1) overrule learned supporters.
+    * *Training.* AABL learns each taught (complete, labelled) view from its
+      labelled parts (:func:`taught_features`) — the segmentation a teacher
+      gives, §6.5.3 "trained on the complete point-clouds". Learning from the
+      segmentation of the training views instead (``teach_from_segmentation``)
+      makes AABL prune every part value that the noisy segmentation ever showed
+      with two categories (Algorithm 3.2) and was worse in the trials.
+    * AABL is the thesis's Algorithm 3.1–3.2 with ``max_size`` = 2.
+    """
+
+    segmenter: PartSegmenter = field(default_factory=_segmenter)
     learner: AABL = field(default_factory=lambda: AABL(max_size=2, seed=0))
     clean: bool = True
+    min_share: float = MIN_SHARE
+    teach_from_segmentation: bool = False
 
     def segment(self, points: np.ndarray) -> Segmentation:
-        seg = self.segmenter.segment(points)
-        return cleanup(points, seg) if self.clean else seg
+        """Every taught (category, part) label competing (no clean-up)."""
+        return self.segmenter.segment(points)
+
+    def interpret(self, points: np.ndarray, seg: Segmentation) -> tuple[str, Segmentation]:
+        """The best-explaining category and the segmentation into its parts."""
+        category = next(iter(category_scores(seg)))
+        own = restrict(points, seg, category)
+        return category, cleanup(points, own) if self.clean and len(own.labels) > 1 else own
+
+    def observe(
+        self, points: np.ndarray
+    ) -> tuple[dict[str, str], list[PartFact], tuple[Segmentation, dict[str, float]]]:
+        """The AABL instance, the part facts, the interpreted segmentation and the
+        category scores of a cloud."""
+        seg = self.segment(points)
+        scores = category_scores(seg)
+        category, own = self.interpret(points, seg)
+        facts = part_facts(own, self.min_share, full=seg)
+        return features(facts, category), facts, (own, scores)
 
     def teach(self, points: np.ndarray, parts: list[str], category: str) -> None:
-        """Teach the parts of a labelled cloud, then AABL its category from the
-        segmentation the updated segmenter gives it (open-ended: new categories
-        and parts at any time)."""
+        """Teach the parts of a labelled cloud, then AABL its category from its
+        labelled parts (or, with ``teach_from_segmentation``, from what the
+        updated segmenter makes of it); open-ended: new categories and parts at
+        any time."""
         self.segmenter.teach(points, parts, category)
-        seg = self.segment(points)
-        self.learner.learn_one(features(seg, part_facts(seg)), category)
+        if self.teach_from_segmentation:
+            x = self.observe(points)[0]
+        else:
+            x = taught_features(list(parts), category)
+        self.learner.learn_one(x, category)
 
     def teach_view(self, view: View) -> None:
         self.teach(view.points, [view.part_names[i] for i in view.parts], view.category)
 
     def see(self, points: np.ndarray, kb=None, object_id: str = "o") -> Seen:
         """Segment, write part facts to ``kb`` (when given), predict and explain."""
-        seg = self.segment(points)
-        facts = part_facts(seg)
-        x = features(seg, facts)
+        x, facts, (own, scores) = self.observe(points)
         expl = explain_prediction(self.learner, x)
-        text = explanation_text(expl)
+        text = explanation_text(expl, scores)
         if kb is not None:
             text += "".join(f"; {c}" for c in expert_citations(kb, x, expl.prediction))
             for f in facts:
@@ -188,7 +339,7 @@ class Recogniser:
                 kb.add_fact(f"{object_id}/{f.part}", "like", f.like, confidence=f.confidence)
             if expl.prediction is not None:
                 kb.add_fact(object_id, "recognised_as", expl.prediction)
-        return Seen(expl.prediction, facts, expl, text, seg)
+        return Seen(expl.prediction, facts, x, expl, text, own, scores)
 
     def save(self, directory: str | Path, kb) -> None:
         """Segmenter blobs into ``directory``; AABL into ``kb`` framework ``see:aabl``."""

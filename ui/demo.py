@@ -1,25 +1,52 @@
 """``seewhy demo``: the main job, end to end on one KB.
 
-Creates (or opens) the KB, imports the thesis's example frameworks (Fig. 2.1,
-an AF, and Fig. 2.3, a BAF) from ``data/examples``, computes their extensions
-with both engines cross-checked, prints why-explanations, and exports each
-framework in every writable format.  Running it twice reuses what the first
-run imported.
+1. *Reasoning*: creates (or opens) the KB, imports the thesis's example
+   frameworks (Fig. 2.1, an AF, and Fig. 2.3, a BAF) from ``data/examples``,
+   computes their extensions with both engines cross-checked and prints
+   why-explanations.
+2. *Learning* (chapter 3): AABL learns the robot failure-recovery scenario 1
+   online, is checkpointed to the KB (framework ``demo:recovery-aabl``) and
+   explains one prediction.
+3. *Explain what you see* (§6.5.3): synthetic objects of a few categories
+   train the part segmenter and AABL (:class:`perception.recognise.Recogniser`,
+   framework ``see:aabl``); a held-out complete object and an occluded one
+   (§6.5.3.1) are recognised, their part facts written to the KB, and the
+   answers explained.
+4. *Expert injection* (§6.1): a body-only mug that is mis-recognised gets an
+   expert's "some mugs have no handle" argument; it is then recognised, the
+   explanation cites the argument and its author; retracting it restores the
+   old answer.
+5. *Export*: every framework of the demo in every writable format to ``--out``.
+6. How to open the expert app on the same KB.
+
+Everything is seeded, so two runs print the same; the second reuses what the
+first imported (and re-checkpoints the learners). ``--quick`` trains on fewer
+objects (the test suite's smoke run) but runs every step.
 """
 
 from __future__ import annotations
 
+import random
+import time
 from pathlib import Path
 from typing import Annotated
 
+import numpy as np
 import typer
 from rich.console import Console
 from rich.panel import Panel
+from rich.progress import Progress
 from rich.table import Table
 
 from kb import formats
 from kb.errors import NotFoundError
 from kb.store import KnowledgeBase
+from learners.aabl import AABL
+from learners.explain import explain_prediction
+from learners.scenarios import episode, scenario
+from perception.recognise import FRAMEWORK as SEE_FRAMEWORK
+from perception.recognise import Recogniser, add_expert_argument, occlude
+from perception.synthetic import generate_dataset
 from reasoning import extensions
 from reasoning.explain import explain
 from ui.cli_kb import KbUrl, user_errors
@@ -31,6 +58,15 @@ DEMO_FRAMEWORKS = {
 }
 WHY = (("thesis-fig2.1", "c", "GR", "credulous"), ("thesis-fig2.1", "a", "GR", "credulous"),
        ("thesis-fig2.1", "a", "PR", "credulous"))  # fmt: skip
+
+RECOVERY_FRAMEWORK = "demo:recovery-aabl"
+SEE_CATEGORIES = {
+    "quick": ["mug", "cup", "bottle"],
+    "full": ["mug", "cup", "bottle", "bowl", "can", "hammer"],
+}
+SEE_INSTANCES = {"quick": (2, 1), "full": (3, 2)}  # (instances per category, views each)
+EXPERT = "mugs_without_handle"
+EXPERT_ACTOR = "dr-mug"
 
 out = Console()
 
@@ -58,15 +94,122 @@ def _extension_table(store: KnowledgeBase, name: str, semantics: tuple[str, ...]
     return table
 
 
+def _recovery(store: KnowledgeBase, attempts: int = 200) -> None:
+    """AABL learns failure-recovery scenario 1 online (Algorithm 3.1 with the
+    environment of §2.4.10), is checkpointed to the KB and explains a prediction."""
+    sc = scenario("1")
+    stream = sc.stream(random.Random(3), attempts)
+    learner = AABL(seed=1)
+    hits = 0
+    for x, y in stream:
+        ok, found, _ = episode(learner.predict_one(x), y)
+        hits += ok
+        learner.learn_one(x, found)
+    txid = learner.save(store, RECOVERY_FRAMEWORK, actor="demo")
+    size = learner.size()
+    out.print(
+        f"AABL on {sc.name}: {hits}/{attempts} first guesses right; {size['nodes']} nodes, "
+        f"{size['marked']} pruned; checkpointed to [bold]{RECOVERY_FRAMEWORK}[/] (tx {txid})"
+    )
+    x = {f"loc{i}": "none" for i in range(1, sc.locations + 1)} | {"loc5": "red-ball"}
+    e = explain_prediction(learner, x)
+    out.print(Panel(e.to_text(), title=f"why {e.prediction} for {x['loc5']} at loc5", expand=False))
+
+
+def _train_recogniser(quick: bool) -> Recogniser:
+    mode = "quick" if quick else "full"
+    per_category, views = SEE_INSTANCES[mode]
+    train = generate_dataset(SEE_CATEGORIES[mode], per_category, views, seed=0)
+    rec = Recogniser()
+    with Progress(console=out, transient=True) as progress:
+        task = progress.add_task("teaching parts and AABL", total=len(train))
+        for v in train:
+            rec.teach_view(v)
+            progress.advance(task)
+    out.print(
+        f"taught {len(train)} complete views of {', '.join(SEE_CATEGORIES[mode])}: "
+        f"{len(rec.segmenter.labels)} (category, part) models, AABL {rec.learner.size()['nodes']}"
+        " nodes"
+    )
+    return rec
+
+
+def _see(store: KnowledgeBase, rec: Recogniser) -> None:
+    """A held-out complete mug and an occluded one: facts into the KB, explained."""
+    mug = generate_dataset(["mug"], per_category=1, views=1, seed=3)[0]
+    cut = occlude(mug.points, np.random.default_rng(2))
+    for name, points in (("demo-mug", mug.points), ("demo-mug-occluded", cut)):
+        seen = rec.see(points, store, name)
+        facts = ", ".join(f"{f.part} like a {f.like} ({f.share:.0%})" for f in seen.facts)
+        out.print(
+            Panel(
+                f"{len(points)} points; parts: {facts}\n{seen.text}",
+                title=f"{name} (a held-out mug) → {seen.category}",
+                expand=False,
+            )
+        )
+
+
+def _expert(store: KnowledgeBase, rec: Recogniser) -> None:
+    """§6.1: inject "some mugs have no handle", see it work, retract it."""
+    if any(a.name == EXPERT for a in store.arguments(SEE_FRAMEWORK)):
+        store.retract_argument(SEE_FRAMEWORK, EXPERT, actor="demo")  # left by an interrupted run
+    for seed in range(4, 20):
+        mug = generate_dataset(["mug"], per_category=1, views=1, seed=seed)[0]
+        body = mug.points[np.asarray(mug.part_names)[mug.parts] == "body"]
+        before = rec.see(body, store, f"demo-handleless-mug-{seed}")
+        if before.category != "mug":
+            break
+    else:
+        out.print("[yellow]every body-only mug tried is already recognised; no expert needed[/]")
+        return
+    out.print(f"[bold]before[/]: a mug without handle (seed {seed}) → {before.text}")
+    premises = sorted(f"{k}={v}" for k, v in before.features.items())
+    txid = add_expert_argument(
+        store, EXPERT, premises, "mug", label="some mugs have no handle", actor=EXPERT_ACTOR
+    )
+    out.print(
+        f"expert [bold]{EXPERT_ACTOR}[/] adds '{EXPERT}': {' ∧ '.join(premises)} → mug, "
+        f"attacking the learned supporters {', '.join(premises)} (tx {txid})"
+    )
+    after = rec.see(body, store, f"demo-handleless-mug-{seed}")
+    out.print(f"[bold]with the expert argument[/]: → {after.text}")
+    store.retract_argument(SEE_FRAMEWORK, EXPERT, actor=EXPERT_ACTOR)
+    again = rec.see(body, store, f"demo-handleless-mug-{seed}")
+    out.print(
+        f"[bold]retracted[/]: → {again.category} (as before: {again.category == before.category})"
+    )
+
+
+def _export(store: KnowledgeBase, names: list[str], out_dir: Path) -> list[str]:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name in names:
+        doc = store.export_document(name)
+        has_supports = bool(doc.supports)
+        for fmt, spec in formats.FORMATS.items():
+            if not spec.can_write or (fmt == "i23" and has_supports):
+                continue  # ICCMA'23 cannot express supports
+            path = out_dir / f"{name.replace(':', '-')}{spec.extensions[0]}"
+            path.write_text(formats.write(doc, fmt), encoding="utf-8")
+            written.append(path.name)
+    return written
+
+
 def demo(
     kb: KbUrl = None,
     out_dir: Annotated[Path, typer.Option("--out", help="Where exports are written.")] = Path(
         "out"
     ),
+    quick: Annotated[
+        bool, typer.Option("--quick", help="Fewer training objects; every step still runs.")
+    ] = False,
 ) -> None:
-    """Run the main job: KB → import → extensions (both engines) → why → export."""
+    """Run the main job: reasoning, learning, explained recognition, expert, export."""
+    start = time.perf_counter()
     with user_errors(), KnowledgeBase(kb) as store:
         out.rule(f"seewhy demo — knowledge base {store.url}")
+        out.rule("1. reasoning: the thesis's example frameworks")
         for name, (file, _) in DEMO_FRAMEWORKS.items():
             _ensure_imported(store, name, EXAMPLES / file)
         for name, (_, semantics) in DEMO_FRAMEWORKS.items():
@@ -76,20 +219,26 @@ def demo(
             verdict = "accepted" if e.accepted else "not accepted"
             out.print(Panel(e.to_text(), title=f"why is {arg} {verdict} under {sem} ({name})",
                             expand=False))  # fmt: skip
-        out_dir.mkdir(parents=True, exist_ok=True)
-        written = []
-        for name in DEMO_FRAMEWORKS:
-            doc = store.export_document(name)
-            has_supports = bool(doc.supports)
-            for fmt, spec in formats.FORMATS.items():
-                if not spec.can_write or (fmt == "i23" and has_supports):
-                    continue  # ICCMA'23 cannot express supports
-                path = out_dir / f"{name}{spec.extensions[0]}"
-                path.write_text(formats.write(doc, fmt), encoding="utf-8")
-                written.append(path.name)
+        out.rule("2. learning: AABL on robot failure recovery (chapter 3)")
+        _recovery(store)
+        out.rule("3. explain what you see: parts → KB facts → AABL (§6.5.3)")
+        rec = _train_recogniser(quick)
+        rec.save(out_dir / "see-model", store)
+        rec.learner.attach(store, SEE_FRAMEWORK)
+        out.print(f"segmenter saved to {out_dir / 'see-model'}; AABL to [bold]{SEE_FRAMEWORK}[/]")
+        _see(store, rec)
+        out.rule("4. expert injection (§6.1)")
+        _expert(store, rec)
+        out.rule("5. export")
+        names = [*DEMO_FRAMEWORKS, RECOVERY_FRAMEWORK, SEE_FRAMEWORK]
+        written = _export(store, names, out_dir)
         out.print(f"exported to [bold]{out_dir}/[/]: {', '.join(written)}")
-        out.print("next: [bold]seewhy kb list[/], [bold]seewhy why c -s GR -F thesis-fig2.1[/], "
-                  "[bold]seewhy solve -p EE-PR -f data/examples/fig2_1.apx[/]")  # fmt: skip
+        out.rule("6. next")
+        out.print(f"open the expert app on this KB: [bold]seewhy ui --kb {store.url}[/]")
+        out.print("more: [bold]seewhy kb list[/], [bold]seewhy why c -s GR -F thesis-fig2.1[/], "
+                  "[bold]seewhy solve -p EE-PR -f data/examples/fig2_1.apx[/], "
+                  "[bold]seewhy see --help[/]")  # fmt: skip
+        out.print(f"[dim]demo done in {time.perf_counter() - start:.0f} s[/]")
 
 
 def register(app: typer.Typer) -> None:

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from perception.parts import (
+    FRAMES,
     PartConfig,
     PartSegmenter,
     mean_iou,
@@ -71,3 +72,30 @@ def test_save_load_segments_identically(taught: PartSegmenter, tmp_path) -> None
     a, b = taught.segment(view.points), again.segment(view.points)
     assert a.labels == b.labels
     assert np.array_equal(a.point_labels, b.point_labels)
+
+
+def test_frame_search_documents_cover_the_four_pca_frames() -> None:
+    view = generate_dataset(["knife"], 1, 1, seed=2)[0]
+    frames = point_documents(view.points, PartConfig(), FRAMES)
+    assert len(frames) == 4
+    assert np.array_equal(frames[0].counts, point_documents(view.points).counts)
+    spin = (PartConfig().image_width + 1) * (2 * PartConfig().image_width + 1)
+    for f in frames[1:]:
+        assert np.array_equal(f.keypoints, frames[0].keypoints)
+        assert np.array_equal(f.counts[:, :spin], frames[0].counts[:, :spin])
+        assert not np.array_equal(f.counts[:, spin:], frames[0].counts[:, spin:])
+
+
+def test_frame_search_recovers_a_knife_seen_in_flipped_frames() -> None:
+    # The knife's blade and handle sit at opposite ends of the PCA x axis, whose
+    # sign GOOD's rule picks differently between views; searching the frame
+    # should segment these held-out views at least as well as the fixed frame.
+    train = generate_dataset(["knife"], per_category=3, views=2, seed=1)
+    test = generate_dataset(["knife"], per_category=2, views=2, seed=7)
+    scores = {}
+    for search in (False, True):
+        seg = PartSegmenter(PartConfig(frame_search=search))
+        for v in train:
+            seg.teach_view(v)
+        scores[search] = np.mean([view_miou(seg, v) for v in test])
+    assert scores[True] >= scores[False] and scores[True] > 0.7

@@ -12,10 +12,14 @@ from perception.parts import Segmentation
 from perception.recognise import (
     FRAMEWORK,
     Recogniser,
+    add_expert_argument,
+    category_scores,
     cleanup,
     features,
     occlude,
     part_facts,
+    restrict,
+    taught_features,
 )
 from perception.synthetic import generate_dataset
 from ui.cli import app
@@ -37,13 +41,53 @@ def test_occlusion_cuts_between_a_quarter_and_three_quarters() -> None:
         assert np.linalg.norm(kept, axis=1).max() <= np.linalg.norm(pts, axis=1).max() + 1e-9
 
 
+def test_occlusion_is_a_rotation_then_a_cut_left_of_a_yz_plane() -> None:
+    pts = np.random.default_rng(1).normal(size=(500, 3))
+    for seed in range(10):
+        kept = occlude(pts, np.random.default_rng(seed))
+        q, r = np.linalg.qr(np.random.default_rng(seed).standard_normal((3, 3)))
+        rotated = pts @ (q * np.sign(np.diag(r)))
+        x = rotated[:, 0]
+        lo, hi = x.min(), x.max()
+        cut = kept[:, 0].min()
+        assert cut >= lo + (hi - lo) / 4 - 1e-9  # at least the left quarter is cut
+        assert np.sum(x >= hi - (hi - lo) / 4) <= len(kept)  # the right quarter is kept
+        np.testing.assert_allclose(kept, rotated[x >= cut])  # everything right of the plane
+        d = np.linalg.norm(kept[:, None] - kept[None], axis=2)
+        assert d.max() <= np.linalg.norm(pts[:, None] - pts[None], axis=2).max() + 1e-9
+
+
 def test_part_facts_vote_per_part_and_drop_tiny_parts() -> None:
     seg = _segmentation([0] * 10 + [2] * 6 + [1] * 4 + [1], np.zeros((21, 3)))
     facts = part_facts(seg, min_share=0.1)
     assert [(f.part, f.like) for f in facts] == [("body", "mug"), ("handle", "mug")]
     assert facts[0].confidence == pytest.approx(10 / 16)
-    assert features(seg, facts) == {"has_body": "like_mug", "has_handle": "like_mug", "like": "mug"}
+    assert features(facts, "mug") == {
+        "has_body": "like_mug",
+        "has_handle": "like_mug",
+        "like": "mug",
+    }
     assert part_facts(seg, min_share=0.3) == facts[:1]
+    assert taught_features(["body", "handle", "body"], "mug") == features(facts, "mug")
+
+
+def test_one_object_interpretation_takes_the_best_explaining_category() -> None:
+    # two keypoints prefer the cup's body, three prefer a mug part by less each
+    ll = np.array(
+        [[-1.0, -9.0, -0.5], [-1.0, -9.0, -0.5], [-9.0, -1.0, -2.0], [-9.0, -1.0, -2.0]]
+        + [[-1.0, -9.0, -1.2]]
+    )
+    seg = _segmentation(list(ll.argmax(axis=1)), ll)
+    scores = category_scores(seg)
+    assert list(scores) == ["mug", "cup"]
+    assert scores["mug"] == pytest.approx(-1.0)
+    pts = np.stack([np.arange(5.0), np.zeros(5), np.zeros(5)], axis=1)
+    own = restrict(pts, seg, "mug")
+    assert own.labels == [("mug", "body"), ("mug", "handle")]
+    assert list(own.keypoint_labels) == [0, 0, 1, 1, 0]
+    facts = part_facts(own, 0.1, full=seg)
+    assert [(f.part, f.like) for f in facts] == [("body", "mug"), ("handle", "mug")]
+    assert facts[0].confidence == pytest.approx(1 / 3)  # 1 of its 3 keypoints is best as mug body
 
 
 def test_potts_cleanup_relabels_an_isolated_point() -> None:
@@ -60,9 +104,24 @@ def test_potts_cleanup_relabels_an_isolated_point() -> None:
 @pytest.fixture(scope="module")
 def recogniser() -> Recogniser:
     rec = Recogniser()
-    for v in generate_dataset(["mug", "bottle"], per_category=2, views=1, seed=0):
+    for v in generate_dataset(["mug", "cup", "bottle"], per_category=2, views=1, seed=0):
         rec.teach_view(v)
     return rec
+
+
+def test_held_out_complete_and_occluded_views_are_recognised(recogniser: Recogniser) -> None:
+    """Trained on complete views only (§6.5.3.1); held-out instances, one cut."""
+    held_out = generate_dataset(["mug", "bottle"], per_category=1, views=1, seed=3)
+    for view in held_out:
+        seen = recogniser.see(view.points)
+        assert seen.category == view.category, seen.text
+        assert seen.features["like"] == view.category
+    bottle = held_out[1]
+    cut = occlude(bottle.points, np.random.default_rng(0))
+    assert len(cut) < 0.9 * len(bottle.points)
+    seen = recogniser.see(cut)
+    assert seen.category == "bottle", seen.text
+    assert "like a bottle" in seen.text
 
 
 def test_see_writes_facts_and_explains(recogniser: Recogniser, tmp_path) -> None:
@@ -94,8 +153,9 @@ def test_cli_train_then_see(tmp_path) -> None:
     assert res.output.startswith("mug: it has a ")
 
 
-def test_expert_argument_recognises_a_mug_without_handle(tmp_path) -> None:
-    """§6.1: an expert's "some mugs have no handle" fixes a body-only mug."""
+def test_expert_argument_recognises_a_mug_without_handle_and_retracts(tmp_path) -> None:
+    """§6.1: an expert's "some mugs have no handle" fixes a body-only mug; the
+    explanation cites it and its author; retracting it restores the old answer."""
     rec = Recogniser()
     for v in generate_dataset(["mug", "cup"], per_category=2, views=1, seed=0):
         rec.teach_view(v)
@@ -106,21 +166,18 @@ def test_expert_argument_recognises_a_mug_without_handle(tmp_path) -> None:
         loaded = Recogniser.load(tmp_path / "model", kb)
         before = loaded.see(body, kb, "o2")
         assert before.category == "cup"  # its body looks like a cup's, and no handle shows
-        premises = ["has_body=like_cup", "like=cup"]
-        assert {f"has_{f.part}=like_{f.like}" for f in before.facts} == {premises[0]}
-        kb.add_argument(
-            FRAMEWORK,
-            "mugs_without_handle",
-            label="some mugs have no handle",
-            premises=premises,
-            conclusion="mug",
-            source="expert",
-            actor="alice",
-        )
-        # a cup-like body, or a cup-like look, alone does not make a cup
-        kb.add_argument(FRAMEWORK, "not_only_cups", source="expert", actor="alice")
-        for supporter in premises:
-            kb.add_attack(FRAMEWORK, "not_only_cups", supporter, provenance="expert")
+        premises = sorted(f"{k}={v}" for k, v in before.features.items())
+        assert premises == ["has_body=like_cup", "like=cup"]
+        add_expert_argument(
+            kb, "mugs_without_handle", premises, "mug",
+            label="some mugs have no handle", actor="alice",
+        )  # fmt: skip
+        attacked = {r.dst for r in kb.relations(FRAMEWORK) if r.src == "mugs_without_handle"}
+        assert attacked == set(premises)  # the learned supporters it overrules
         after = loaded.see(body, kb, "o2")
-    assert after.category == "mug"
-    assert "expert argument 'some mugs have no handle' by alice" in after.text
+        assert after.category == "mug"
+        assert "expert argument 'some mugs have no handle' by alice" in after.text
+        kb.retract_argument(FRAMEWORK, "mugs_without_handle")
+        again = loaded.see(body, kb, "o2")
+    assert again.category == "cup"
+    assert "expert argument" not in again.text

@@ -84,10 +84,25 @@ def test_refused_edits_exit_2_and_change_nothing(kb_url, tmp_path, args):
 
 
 def test_demo_runs_twice_on_the_same_kb(kb_url, tmp_path):
+    """Every step of the main job (``--quick``: fewer training objects), twice."""
+    outputs = []
     for _ in range(2):
-        result = runner.invoke(app, ["demo", "--kb", kb_url, "--out", str(tmp_path / "out")])
+        args = ["demo", "--kb", kb_url, "--out", str(tmp_path / "out"), "--quick"]
+        result = runner.invoke(app, args)
         assert result.exit_code == 0, result.output
+        outputs.append(result.output)
     store = KnowledgeBase(kb_url)
-    assert [f["name"] for f in store.frameworks()] == ["thesis-fig2.1", "thesis-fig2.3"]
+    names = ["thesis-fig2.1", "thesis-fig2.3", "demo:recovery-aabl", "see:aabl"]
+    assert sorted(f["name"] for f in store.frameworks()) == sorted(names)
     exported = formats.read_framework(tmp_path / "out" / "thesis-fig2.3.json")
     assert exported == store.snapshot("thesis-fig2.3")
+    text = " ".join(outputs[-1].split())  # rich wraps long lines
+    assert "AABL predicts" in text  # the failure-recovery learner explains a prediction
+    assert "demo-mug (a held-out mug) → mug" in text
+    assert "demo-mug-occluded (a held-out mug) →" in text
+    assert "expert argument 'some mugs have no handle' by dr-mug" in text
+    assert "retracted: → cup (as before: True)" in text
+    assert not [a for a in store.arguments("see:aabl") if a.source == "expert"]
+    assert (tmp_path / "out" / "see-aabl.dot").exists()
+    assert f"seewhy ui --kb {store.url}" in text
+    assert store.facts("demo-mug")

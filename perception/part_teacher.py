@@ -1,0 +1,176 @@
+"""Open-ended part segmentation with a simulated teacher (thesis §6.5.2, Table 6.3).
+
+The protocol is Kasaei et al.'s (as in :mod:`perception.teacher`, thesis
+§4.4.3) with the part task of §6.5.2 in place of category recognition:
+
+* Categories and their views are shuffled once per experiment
+  (:func:`perception.teacher.experiment_order`, so every method sees the same
+  order). A category is *introduced* by teaching three randomly selected views
+  with all their parts (§6.5.2: "the simulated teacher presents three randomly
+  selected object views of the corresponding category").
+* Test-then-train: the teacher then shows unseen views of the learned
+  categories in turn; the agent segments each with its category known (the
+  ShapeNet-style part task), and the teacher scores the view's part-wise mIoU.
+  A view segmented with mIoU below τ is a *wrong segmentation*, and the teacher
+  corrects it by teaching that view's true parts (§6.5.2: "in case of wrong
+  segmentation of an object by the model, the correcting feedback is sent").
+* The teacher keeps the mIoU of the last 3n answers since the latest
+  introduction, n = the number of learned **categories** (§6.5.2: "a sliding
+  window of size 3n, where n is the number of learned categories"). Once at
+  least 3n answers are in and their mean reaches τ = 0.75, the latest category
+  counts as learned and the next is introduced. The experiment stops when no
+  category is left ("lack of data"), when 100 iterations pass without reaching
+  τ ("breakpoint"), or when the learned categories run out of unseen views
+  ("out of views").
+
+Metrics (§6.5.2): #CI — the question/correction iterations, i.e. every
+test-then-train step (as Kasaei's QCI; Table 6.3's #CI grows with the number
+of categories learned, so it counts iterations, not only the corrections,
+which are reported separately as ``corrections``); #LP — the parts of the
+learned categories that have a model; AIP — the views stored (taught or
+corrected) per learned part, averaged over those parts; mIoU — the mean of
+the view mIoUs over all the experiment's test-then-train predictions.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from perception.parts import PartSegmenter, mean_iou
+from perception.synthetic import View
+from perception.teacher import experiment_order
+
+
+@dataclass
+class PartExperimentResult:
+    """One open-ended part-segmentation experiment; ``curve`` holds
+    (iteration, learned categories, view mIoU, corrected) per question."""
+
+    ci: int
+    corrections: int
+    lp: int
+    lc: int
+    categories: int
+    aip: float
+    miou: float
+    stop: str
+    order: list[str]
+    stored: dict[tuple[str, str], int]
+    curve: list[tuple[int, int, float, bool]] = field(repr=False)
+
+    def summary(self) -> dict[str, float | int | str]:
+        return {
+            "ci": self.ci,
+            "corrections": self.corrections,
+            "lp": self.lp,
+            "lc": self.lc,
+            "categories": self.categories,
+            "aip": self.aip,
+            "miou": self.miou,
+            "stop": self.stop,
+        }
+
+
+def _parts_of_view(view: View) -> list[str]:
+    return [view.part_names[i] for i in np.unique(view.parts)]
+
+
+def view_score(segmenter: PartSegmenter, view: View) -> float:
+    """Part-wise mIoU of ``view`` segmented with its category known."""
+    seg = segmenter.segment(view.points, view.category)
+    predicted = [part for _, part in seg.point_parts()]
+    truth = [view.part_names[i] for i in view.parts]
+    return mean_iou(truth, predicted, view.part_names)
+
+
+def run_part_experiment(
+    segmenter: PartSegmenter,
+    views: Sequence[View],
+    seed: int,
+    tau: float = 0.75,
+    teach_views: int = 3,
+    patience: int = 100,
+    on_question: Callable[[], None] | None = None,
+) -> PartExperimentResult:
+    """Run the §6.5.2 protocol on a fresh ``segmenter`` with ``views``."""
+    order, pool = experiment_order([v.category for v in views], seed)
+    pool = {c: list(idx) for c, idx in pool.items()}
+    learned: list[str] = []
+    stored: dict[tuple[str, str], int] = {}
+
+    def store(view: View) -> None:
+        segmenter.teach_view(view)
+        for part in _parts_of_view(view):
+            stored[(view.category, part)] = stored.get((view.category, part), 0) + 1
+
+    def introduce(cat: str) -> None:
+        for _ in range(min(teach_views, len(pool[cat]))):
+            store(views[pool[cat].pop()])
+        learned.append(cat)
+
+    remaining = list(order)
+    introduce(remaining.pop(0))
+    window: list[float] = []
+    scores: list[float] = []
+    curve: list[tuple[int, int, float, bool]] = []
+    corrections = 0
+    turn = 0
+    stop = "lack of data"
+    while True:
+        live = [c for c in learned if pool[c]]
+        if not live:
+            stop = "out of views"
+            break
+        view = views[pool[live[turn % len(live)]].pop()]
+        turn += 1
+        score = view_score(segmenter, view)
+        scores.append(score)
+        window.append(score)
+        wrong = score < tau
+        if wrong:
+            store(view)
+            corrections += 1
+        n = len(learned)
+        reached = len(window) >= 3 * n and float(np.mean(window[-3 * n :])) >= tau
+        curve.append((len(scores), n - (not reached), score, wrong))
+        if on_question is not None:
+            on_question()
+        if reached:
+            if not remaining:
+                break
+            introduce(remaining.pop(0))
+            window = []
+        elif len(window) >= patience:
+            stop = "breakpoint"
+            break
+    counted = learned if stop == "lack of data" else learned[:-1]
+    parts = [lab for lab in segmenter.labels if lab[0] in counted]
+    return PartExperimentResult(
+        ci=len(scores),
+        corrections=corrections,
+        lp=len(parts),
+        lc=len(counted),
+        categories=len(order),
+        aip=float(np.mean([stored[lab] for lab in parts])) if parts else 0.0,
+        miou=float(np.mean(scores)) if scores else 0.0,
+        stop=stop,
+        order=order,
+        stored=stored,
+        curve=curve,
+    )
+
+
+def summarise(results: Sequence[PartExperimentResult]) -> dict[str, dict[str, float]]:
+    """Mean and standard deviation of #CI, corrections, #LP, #LC, AIP and mIoU
+    (Table 6.3's Avg and ±std rows)."""
+    keys = ("ci", "corrections", "lp", "lc", "aip", "miou")
+    return {
+        k: {
+            "mean": float(np.mean([getattr(r, k) for r in results])),
+            "std": float(np.std([getattr(r, k) for r in results])),
+        }
+        for k in keys
+    }
