@@ -155,7 +155,24 @@ class OnlineHDP:
     """One HDP topic model over a vocabulary of ``vocab_size`` words.
 
     Defaults: α = γ = 1 and K = 100 as in thesis §4.4.2; T, η, τ0 as Wang et
-    al.; κ = 0.6 (the thesis requires κ ∈ (0.5, 1])."""
+    al.; κ = 0.6 (the thesis requires κ ∈ (0.5, 1]).
+
+    ``corpus_average`` (off by default; used by :mod:`perception.parts`): the
+    step for a corpus that grows while it is learned. Eq. 4.5–4.10 are written
+    for a fixed corpus of D documents; with D = |c| growing and chunks of
+    unequal size, ρ = (τ0 + t0)^−κ with the factor |c|/B of Eq. 4.8 weights a
+    chunk's documents by ρ_t |c_t| / B_t Π_{s>t}(1 − ρ_s) — a 2-document
+    remainder chunk late in training then counts as ~17 documents and the first
+    taught view as ~0.02 (κ = 0.6, τ0 = 1), i.e. the model forgets what it was
+    taught first. With the option, before each step the previous estimate
+    (λ − η and m, statistics of |c_{t−1}| documents) is restated for the grown
+    corpus (× |c_t| / |c_{t−1}|) and the step is ρ_t = B_t / |c_t|, the
+    chunk's share of the corpus. This is κ = 1 (the thesis's upper end,
+    Eq. 6.16 holds) with t0 counted in documents, and makes λ = η + Σ over
+    every taught document of its expected word counts — the running average of
+    the chunk estimates, i.e. batch VB's λ given the documents' ϕ, ζ (Eq. 4.5,
+    4.8 with D = |c|). Repeated passes over a fixed corpus (|c_t| = |c_{t−1}|)
+    replace a B/|c| share per step."""
 
     vocab_size: int
     K: int = 100
@@ -169,9 +186,13 @@ class OnlineHDP:
     var_converge: float = 1e-4
     seed: int = 0
     corpus_size: float = 1.0
+    corpus_average: bool = False
     lam: np.ndarray = field(init=False, repr=False)
     m: np.ndarray = field(init=False, repr=False)
     t0: int = field(init=False, default=1)
+    seen: float = field(init=False, default=0.0)
+    last_order: np.ndarray | None = field(init=False, default=None, repr=False)
+    last_stats: tuple | None = field(init=False, default=None, repr=False)
 
     def __post_init__(self) -> None:
         """λ starts at η + Gamma(1, 1)·100 D / (K V) as in Wang et al.'s code
@@ -209,6 +230,27 @@ class OnlineHDP:
         w = np.sort(self.topic_weights())[::-1]
         return int(np.searchsorted(np.cumsum(w), mass) + 1)
 
+    def corpus_bound(self) -> float:
+        """The corpus-level terms of the bound, E_q[log p(β') p(φ)] + H(q(β')) + H(q(φ))
+        = −KL(q(β') ‖ Beta(1, γ)) − KL(q(φ) ‖ Dir(η)) (Eq. 4.3's bracket; Wang et
+        al.'s corpus terms). Eq. 4.3 gives each of the |c| documents a 1/|c| share."""
+        lam, eta, V = self.lam, self.eta, self.vocab_size
+        sums = lam.sum(axis=1)
+        elog = psi(lam) - psi(sums)[:, None]
+        topics = (
+            np.sum((eta - lam) * elog)
+            + np.sum(gammaln(lam) - gammaln(eta))
+            + np.sum(gammaln(eta * V) - gammaln(sums))
+        )
+        u, v, g = self.u, self.v, self.gamma
+        dig = psi(u + v)
+        sticks = (
+            np.sum((1.0 - u) * (psi(u) - dig) + (g - v) * (psi(v) - dig))
+            + (self.K - 1) * np.log(g)
+            - np.sum(gammaln(u + v) - gammaln(u) - gammaln(v))
+        )
+        return float(topics + sticks)
+
     # -- inference --------------------------------------------------------------------
     def e_step(self, docs: list[Doc]) -> tuple[EStep, np.ndarray, np.ndarray]:
         """Batched document step for ``docs``; returns (EStep, ids, counts)."""
@@ -229,9 +271,20 @@ class OnlineHDP:
         """Per-document variational bound (the likelihood of Wang et al.)."""
         return self.e_step(docs)[0].bound
 
-    def update(self, docs: list[Doc], corpus_size: float) -> np.ndarray:
+    def update(
+        self,
+        docs: list[Doc],
+        corpus_size: float,
+        previous: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> np.ndarray:
         """One stochastic natural-gradient step on a chunk (Eq. 4.5–4.10, Algorithm 4.1);
-        ``corpus_size`` is |c|. Returns the chunk's document bounds."""
+        ``corpus_size`` is |c|. Returns the chunk's document bounds.
+
+        With ``corpus_average`` and ``previous`` (this chunk's statistics from an
+        earlier sweep, as left in :attr:`last_stats`), the chunk's old share of
+        λ − η and m is replaced by its new one: since then λ = η + Σ_j (Eq. 4.5's
+        statistics), this is the exact coordinate-ascent step of the batch bound
+        Eq. 4.4 for the chunk's documents (Algorithm 6.1's repeated use of a view)."""
         est, ids, cnt = self.e_step(docs)
         scale = corpus_size / len(docs)
         ss_beta = np.zeros_like(self.lam)
@@ -240,12 +293,26 @@ class OnlineHDP:
         for k_block, w in zip(contrib, ids, strict=True):
             np.add.at(ss_beta.T, w, k_block.T)
         ss_sticks = est.var_phi.sum(axis=(0, 1))
-        rho = (self.tau0 + self.t0) ** -self.kappa
-        self.lam += rho * (-self.lam + self.eta + scale * ss_beta)  # Eq. 4.5, 4.8
-        self.m += rho * (-self.m + scale * ss_sticks)  # Eq. 4.6-4.7, 4.9-4.10
+        if self.corpus_average and previous is not None:
+            self.lam = np.maximum(self.lam + ss_beta - previous[0], self.eta)
+            self.m = np.maximum(self.m + ss_sticks - previous[1], 0.0)
+        else:
+            if self.corpus_average:
+                if self.seen > 0 and corpus_size > self.seen:
+                    grow = corpus_size / self.seen  # restate for the grown corpus
+                    self.lam = self.eta + (self.lam - self.eta) * grow
+                    self.m = self.m * grow
+                rho = min(1.0, len(docs) / corpus_size)
+                self.seen = max(self.seen, float(corpus_size))
+            else:
+                rho = (self.tau0 + self.t0) ** -self.kappa
+            self.lam += rho * (-self.lam + self.eta + scale * ss_beta)  # Eq. 4.5, 4.8
+            self.m += rho * (-self.m + scale * ss_sticks)  # Eq. 4.6-4.7, 4.9-4.10
         self.t0 += 1
         order = np.argsort(-self.lam.sum(axis=1), kind="stable")
         self.lam, self.m = self.lam[order], self.m[order]
+        self.last_order = order
+        self.last_stats = (ss_beta[order], ss_sticks[order])
         return est.bound
 
     def topic_proportions(self, docs: list[Doc]) -> np.ndarray:
@@ -258,9 +325,15 @@ class OnlineHDP:
     # -- persistence ------------------------------------------------------------------
     def state(self) -> dict[str, np.ndarray]:
         """Arrays that, with the hyper-parameters, restore the model exactly."""
-        return {"lam": self.lam, "m": self.m, "t0": np.array(self.t0)}
+        return {
+            "lam": self.lam,
+            "m": self.m,
+            "t0": np.array(self.t0),
+            "seen": np.array(self.seen),
+        }
 
     def load_state(self, state: dict[str, np.ndarray]) -> None:
         self.lam = np.array(state["lam"], dtype=float)
         self.m = np.array(state["m"], dtype=float)
         self.t0 = int(state["t0"])
+        self.seen = float(state["seen"]) if "seen" in state else 0.0

@@ -156,6 +156,9 @@ class PartSegmenter:
     seed: int = 0
     chunk: int = 64
     passes: int = 1
+    corpus_average: bool = False
+    score: str = "bound"
+    init_corpus: float = 1.0
     models: dict[Label, OnlineHDP] = field(default_factory=dict)
     documents: dict[Label, int] = field(default_factory=dict)
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
@@ -189,7 +192,13 @@ class PartSegmenter:
     def _model(self, label: Label) -> OnlineHDP:
         if label not in self.models:
             seed = self.seed + 7919 * len(self.models)
-            self.models[label] = OnlineHDP(vocab_size(self.config), seed=seed, **asdict(self.hdp))
+            self.models[label] = OnlineHDP(
+                vocab_size(self.config),
+                seed=seed,
+                corpus_average=self.corpus_average,
+                corpus_size=self.init_corpus,
+                **asdict(self.hdp),
+            )
             self.documents[label] = 0
         return self.models[label]
 
@@ -221,12 +230,21 @@ class PartSegmenter:
             label = (category, str(part))
             model = self._model(label)
             rows = docs.counts[names == part]
+            stats: list = []
             for sweep in range(self.passes):
-                for start in range(0, len(rows), self.chunk):
+                for i, start in enumerate(range(0, len(rows), self.chunk)):
                     batch = rows[start : start + self.chunk]
                     if sweep == 0:
                         self.documents[label] += len(batch)
-                    model.update(_docs(batch), self.documents[label])
+                    revisit = self.corpus_average and sweep > 0
+                    model.update(_docs(batch), self.documents[label], stats[i] if revisit else None)
+                    if self.corpus_average:
+                        order = model.last_order
+                        stats = [(b[order], s[order]) for b, s in stats]
+                        if sweep == 0:
+                            stats.append(model.last_stats)
+                        else:
+                            stats[i] = model.last_stats
 
     def teach_view(self, view: View) -> None:
         """:meth:`teach` with a synthetic view's own part names."""
@@ -238,6 +256,10 @@ class PartSegmenter:
         at a time."""
         eb = np.stack([self.models[lab].elog_beta() for lab in labels])  # (L, K, V)
         es = np.stack([self.models[lab].elog_sticks() for lab in labels])  # (L, K)
+        predictive = self.score == "predictive"
+        if predictive:
+            lam = np.stack([self.models[lab].lam for lab in labels])
+            mean_phi = lam / lam.sum(axis=2, keepdims=True)  # E[φ_kw] (L, K, V)
         n_lab, h = len(labels), self.hdp
         out = np.empty((len(counts), n_lab))
         for start in range(0, len(counts), self.chunk):
@@ -247,7 +269,19 @@ class PartSegmenter:
             e_beta = np.tile(eb[:, :, used], (len(block), 1, 1))
             e_sticks = np.tile(es, (len(block), 1))
             est = doc_e_step(e_beta, e_sticks, cnt, h.alpha, h.T, h.max_iter, h.var_converge)
-            out[start : start + len(block)] = est.bound.reshape(len(block), n_lab)
+            if predictive:
+                w = (est.phi * cnt[:, :, None]).sum(axis=1)  # (b·L, T)
+                theta = np.einsum("bt,btk->bk", w, est.var_phi)
+                theta /= np.maximum(theta.sum(axis=1, keepdims=True), 1e-300)
+                mp = np.tile(mean_phi[:, :, used], (len(block), 1, 1))  # (b·L, K, N)
+                pw = np.einsum("bk,bkn->bn", theta, mp)
+                val = np.sum(cnt * np.log(np.maximum(pw, 1e-300)), axis=1)
+            else:
+                val = est.bound
+            out[start : start + len(block)] = val.reshape(len(block), n_lab)
+        if self.score == "eq4.3":
+            share = [self.models[lab].corpus_bound() / max(self.documents[lab], 1) for lab in labels]
+            out += np.asarray(share)[None, :]
         return out
 
     def save(self, directory: str | Path) -> None:
@@ -262,6 +296,7 @@ class PartSegmenter:
             "seed": self.seed,
             "chunk": self.chunk,
             "passes": self.passes,
+            "corpus_average": self.corpus_average,
             "labels": [[*lab, self.documents[lab]] for lab in self.models],
         }
         (directory / "parts.json").write_text(json.dumps(header, indent=1))
@@ -276,6 +311,7 @@ class PartSegmenter:
             header["seed"],
             header["chunk"],
             header.get("passes", 1),
+            header.get("corpus_average", False),
         )
         for i, (category, part, documents) in enumerate(header["labels"]):
             with np.load(directory / f"parts_{i:04d}.npz") as blob:
