@@ -45,9 +45,9 @@ from rich.progress import Progress  # noqa: E402
 from rich.table import Table  # noqa: E402
 
 from perception.part_teacher import run_part_experiment, summarise  # noqa: E402
-from perception.parts import PartConfig, PartSegmenter, part_iou  # noqa: E402
+from perception.parts import PartConfig, PartSegmenter, mean_iou, part_iou  # noqa: E402
 from perception.recognise import cleanup  # noqa: E402
-from perception.reference_frame import to_frame  # noqa: E402
+from perception.render import Drawn, render_segmentations  # noqa: E402
 from perception.synthetic import CATEGORIES, View, generate_dataset  # noqa: E402
 
 console = Console(width=110)
@@ -164,34 +164,13 @@ def open_ended(
 
 
 def _render(shown, directory: Path) -> list[str]:
-    """Fig. 6.9 style: each object in its PCA frame (front and top projection),
-    coloured by predicted part, wrong points red."""
-    palette = ["tab:blue", "tab:green", "tab:orange", "tab:purple", "tab:cyan", "tab:olive"]
-    files = []
-    items = sorted(shown, key=lambda item: item[0].category)
-    cols = 5
-    rows = -(-len(items) // cols)
-    fig = plt.figure(figsize=(3.2 * cols, 3.4 * rows))
-    for k, (v, pred) in enumerate(items):
-        ax = fig.add_subplot(rows, cols, k + 1, projection="3d")
-        local = to_frame(v.points)
-        truth = np.asarray(_truth(v), dtype=object)
-        pred = np.asarray(pred, dtype=object)
-        wrong = truth != pred
-        for i, name in enumerate(v.part_names):
-            sel = (pred == name) & ~wrong
-            ax.scatter(*local[sel].T, s=1.5, c=palette[i % len(palette)], label=name)
-        ax.scatter(*local[wrong].T, s=2.5, c="red", label="wrong")
-        miou = np.mean(list(part_iou(truth, pred, v.part_names).values()))
-        ax.set_title(f"{v.category}: mIoU {miou:.2f}", fontsize=9)
-        ax.set_axis_off()
-        ax.legend(fontsize=6, loc="lower left", markerscale=4)
-    fig.tight_layout()
-    path = directory / "parts_segmented.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    files.append(str(path))
-    return files
+    """Fig. 6.9 style: each object coloured by predicted part, wrong points red."""
+    objects = []
+    for v, pred in sorted(shown, key=lambda item: item[0].category):
+        truth = _truth(v)
+        miou = mean_iou(truth, pred, v.part_names)
+        objects.append(Drawn(v.points, pred, truth, f"{v.category}: mIoU {miou:.2f}"))
+    return [str(render_segmentations(objects, directory / "parts_segmented.png"))]
 
 
 def _plot_curve(points: dict[str, float], directory: Path) -> str:

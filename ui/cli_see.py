@@ -17,6 +17,7 @@ from rich.console import Console
 from kb.store import KnowledgeBase
 from perception.io import read_cloud
 from perception.recognise import Recogniser
+from perception.render import Drawn, render_segmentations
 from perception.synthetic import CATEGORIES, generate_dataset
 from ui.cli_learn import KbUrl
 
@@ -48,13 +49,20 @@ def see(
     model: ModelDir = Path("see-model"),
     kb: KbUrl = None,
     object_id: Annotated[str, typer.Option("--id", help="Object name in the KB.")] = "",
+    png: Annotated[
+        Path | None, typer.Option(help="Draw the segmented parts into this PNG (Fig. 6.9 style).")
+    ] = None,
 ) -> None:
     """Segment parts, record them in the KB, recognise the category and explain it."""
+    points = read_cloud(cloud).points
     with KnowledgeBase(kb) as store:
-        seen = Recogniser.load(model, store).see(
-            read_cloud(cloud).points, store, object_id or cloud.stem
-        )
+        seen = Recogniser.load(model, store).see(points, store, object_id or cloud.stem)
     out.print(seen.text)
+    if png is not None:
+        parts = [f"{part} like a {category}" for category, part in seen.segmentation.point_parts()]
+        title = f"{cloud.name}: {seen.category or 'unknown'}"
+        drawn = render_segmentations([Drawn(points, parts, None, title)], png)
+        out.print(f"parts drawn to {drawn}")
 
 
 def register(app: typer.Typer) -> None:

@@ -148,9 +148,12 @@ def test_cli_train_then_see(tmp_path) -> None:
     assert res.exit_code == 0, res.output
     view = generate_dataset(["mug"], per_category=1, views=1, seed=0)[0]
     write_pcd(tmp_path / "mug.pcd", view.points)
-    res = runner.invoke(app, ["see", str(tmp_path / "mug.pcd"), "--model", model, "--kb", kb])
+    png = tmp_path / "mug.png"
+    args = ["see", str(tmp_path / "mug.pcd"), "--model", model, "--kb", kb, "--png", str(png)]
+    res = runner.invoke(app, args)
     assert res.exit_code == 0, res.output
     assert res.output.startswith("mug: it has a ")
+    assert png.read_bytes().startswith(b"\x89PNG") and png.stat().st_size > 5000
 
 
 def test_expert_argument_recognises_a_mug_without_handle_and_retracts(tmp_path) -> None:

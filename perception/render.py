@@ -1,0 +1,62 @@
+"""Pictures of segmented objects in the style of thesis Fig. 6.9.
+
+Each object is drawn in its PCA reference frame (:func:`perception.reference_frame.to_frame`)
+as a 3D scatter, one colour per predicted part; when the true part of every point
+is known, the wrongly segmented points are drawn in red.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from perception.reference_frame import to_frame  # noqa: E402
+
+PALETTE = ("tab:blue", "tab:green", "tab:orange", "tab:purple", "tab:cyan", "tab:olive")
+
+
+@dataclass(frozen=True)
+class Drawn:
+    """One object to draw: its points, the predicted part of each point, and
+    optionally the true part of each point and a title."""
+
+    points: np.ndarray
+    predicted: Sequence[str]
+    truth: Sequence[str] | None = None
+    title: str = ""
+
+
+def render_segmentations(objects: Sequence[Drawn], path: str | Path, columns: int = 5) -> Path:
+    """Draw ``objects`` side by side into the PNG ``path`` and return it."""
+    cols = max(1, min(columns, len(objects)))
+    rows = -(-len(objects) // cols)
+    fig = plt.figure(figsize=(3.2 * cols, 3.4 * rows))
+    for k, obj in enumerate(objects):
+        ax = fig.add_subplot(rows, cols, k + 1, projection="3d")
+        local = to_frame(obj.points)
+        predicted = np.asarray(obj.predicted, dtype=object)
+        wrong = (
+            np.zeros(len(predicted), bool)
+            if obj.truth is None
+            else predicted != np.asarray(obj.truth, dtype=object)
+        )
+        for i, name in enumerate(dict.fromkeys(predicted.tolist())):
+            sel = (predicted == name) & ~wrong
+            ax.scatter(*local[sel].T, s=1.5, c=PALETTE[i % len(PALETTE)], label=name)
+        if wrong.any():
+            ax.scatter(*local[wrong].T, s=2.5, c="red", label="wrong")
+        ax.set_title(obj.title, fontsize=9)
+        ax.set_axis_off()
+        ax.legend(fontsize=6, loc="lower left", markerscale=4)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
