@@ -11,6 +11,16 @@ Scores are per-word bounds; the bound used is the document part of Eq. 4.3
 part of Wang et al.'s per-document likelihood). ``correct`` is a teach
 (§4.3.5: corrective feedback updates the category model). The number of
 topics of each category is whatever its sticks settle on (``n_topics``).
+
+A category's corpus grows one view at a time, so the models use
+:class:`perception.hdp.OnlineHDP`'s ``corpus_average`` step (κ = 1 with t0
+counted in views, inside the thesis's κ ∈ (0.5, 1]): every taught view counts
+once in λ, where ρ = (τ0 + t)^−0.6 would let the latest views outweigh the
+first ones. On a validation split (synthetic seed 11, 6 instances × 3 views,
+3-fold; never an evaluation seed) accuracy went from 0.893 to 0.915. The
+shared-HDP peer uses the same step (0.611 → 0.628 there); the Local-LDA peer
+keeps ρ = (τ0 + t)^−κ, which suits it better (0.795 against 0.688 with the
+averaging step), so each peer runs in its better form.
 """
 
 from __future__ import annotations
@@ -56,6 +66,7 @@ class LocalHDP:
     vocab_size: int
     config: HDPConfig = field(default_factory=HDPConfig)
     seed: int = 0
+    corpus_average: bool = True
     models: dict[str, OnlineHDP] = field(default_factory=dict)
     views: dict[str, int] = field(default_factory=dict)
     _stack: tuple[list[str], np.ndarray, np.ndarray] | None = field(default=None, repr=False)
@@ -63,7 +74,8 @@ class LocalHDP:
     def _model(self, label: str) -> OnlineHDP:
         if label not in self.models:
             seed = zlib.crc32(label.encode()) ^ self.seed
-            self.models[label] = OnlineHDP(self.vocab_size, seed=seed, **asdict(self.config))
+            config = asdict(self.config) | {"corpus_average": self.corpus_average}
+            self.models[label] = OnlineHDP(self.vocab_size, seed=seed, **config)
             self.views[label] = 0
         return self.models[label]
 
@@ -129,6 +141,7 @@ class LocalHDP:
             "vocab_size": self.vocab_size,
             "seed": self.seed,
             "config": asdict(self.config),
+            "corpus_average": self.corpus_average,
             "categories": {c: p.name for c, p in paths.items()},
         }
         (directory / "local_hdp.json").write_text(json.dumps(header, indent=1))
@@ -138,7 +151,12 @@ class LocalHDP:
     def load(cls, directory: str | Path) -> LocalHDP:
         directory = Path(directory)
         header = json.loads((directory / "local_hdp.json").read_text())
-        learner = cls(header["vocab_size"], HDPConfig(**header["config"]), header["seed"])
+        learner = cls(
+            header["vocab_size"],
+            HDPConfig(**header["config"]),
+            header["seed"],
+            header.get("corpus_average", False),
+        )
         for label, name in header["categories"].items():
             with np.load(directory / name) as blob:
                 learner._model(label).load_state(dict(blob))

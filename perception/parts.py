@@ -29,7 +29,36 @@ seeds 0 and 2). With Eq. 6.4 read as ``max(0, 1 − d/l)²``
 (30/120/240), the pinpoint share of the counts (0/0.25/0.5/2), HDP η
 (0.1/2), T (1/2), K (30), α (0.1), γ (5/20), several passes or smaller
 chunks all stayed within 0.71–0.77, inside the noise of this small
-validation set, so the defaults are kept.
+validation set, so the defaults are kept (these sweeps predate the
+learning-rate fix below).
+
+Learning rate (Algorithm 6.1, Eq. 6.13–6.16; ``PartSegmenter.corpus_average``,
+on by default). A part's corpus grows view by view, and its documents arrive
+in chunks of unequal size (a view's part rows split by ``chunk``, leaving
+remainders of a few documents). With Eq. 4.5's D = |c| (documents taught so
+far) and ρ = (τ0 + t0)^−κ, κ = 0.6, τ0 = 1, chunk t's documents end up in λ with
+weight ρ_t |c_t| / B_t Π_{s>t}(1 − ρ_s): on a validation table top, a
+2-document remainder counted ×17 and the first view's documents ×0.02 — the
+model remembered a handful of recent keypoints. With ``corpus_average`` the
+step is ρ_t = B_t / |c_t| after restating the previous estimate for the grown
+corpus (see :class:`perception.hdp.OnlineHDP`): κ = 1 with t0 counted in
+documents (inside the thesis's κ ∈ (0.5, 1], and Eq. 6.16 holds), which makes
+λ = η + Σ over all of the part's documents of Eq. 4.5's statistics, each
+document once. Validation (seed 1, 13 categories, 2 views, 2-fold by
+instance; keypoint accuracy / mIoU): 4 instances 0.882 / 0.751 → 0.894 /
+0.766, 6 instances 0.896 / 0.774 → 0.911 / 0.787 (mug 0.48 → 0.68); with
+frame search 0.920 / 0.803 → 0.936 / 0.829. A 5-nearest-neighbour vote on
+the same documents reaches 0.902 (4 instances) / 0.935 (6): after the fix the
+HDPs are within 1–2 points of it, and the rest of the gap to the mIoU goal is
+the features' (chair and knife, whose pinpoint frames flip between views, are
+hard for the 5-NN too: 0.67 and 0.49 at 4 instances; bowl's 6-point foot caps
+it at 0.79 even with every keypoint right). No gain, kept as options:
+re-sweeping a view (``passes`` > 1, exact chunk replacement, 0.756–0.760),
+κ = 1 with τ0 = 1 and the old per-chunk counter (0.754), scoring by the plug-in
+predictive likelihood (``score="predictive"``, 0.765) or by Eq. 4.3's bound
+with the 1/|c| share of the corpus terms (``score="eq4.3"``, worse on table,
+bottle and hammer), η ∈ {0.1, 2, 20}, γ = 5, T = 1, a stronger random λ
+initialisation.
 
 Beyond the thesis, ``PartConfig.frame_search`` (off by default): on partial
 single views GOOD's sign rule flips the PCA frame between views of the same
@@ -149,16 +178,22 @@ class PartSegmenter:
     """Open-ended part segmenter: one online HDP per (category, part) (§6.4.3).
 
     ``passes``: update sweeps over each taught view's documents (Algorithm
-    6.1's "while stopping criterion is not met"; 1 = one online step per chunk)."""
+    6.1's "while stopping criterion is not met"; 1 = one online step per chunk;
+    with ``corpus_average`` a later sweep replaces each chunk's earlier share).
+    ``corpus_average``: the step size for a growing corpus (module notes,
+    :class:`perception.hdp.OnlineHDP`); off gives ρ = (τ0 + t0)^−κ per chunk.
+    ``score``: how a keypoint's fit to a label is measured — ``"bound"``, Wang
+    et al.'s per-document variational bound (§6.4.4); ``"eq4.3"``, that bound plus
+    the 1/|c| share of the corpus-level terms (Eq. 4.3); ``"predictive"``,
+    Σ_n log Σ_k θ̄_k E[φ_k,w_n] with θ̄ the document's expected topic mixture."""
 
     config: PartConfig = PartConfig()
     hdp: HDPConfig = HDPConfig(K=10, T=4, max_iter=40)
     seed: int = 0
     chunk: int = 64
     passes: int = 1
-    corpus_average: bool = False
+    corpus_average: bool = True
     score: str = "bound"
-    init_corpus: float = 1.0
     models: dict[Label, OnlineHDP] = field(default_factory=dict)
     documents: dict[Label, int] = field(default_factory=dict)
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
@@ -196,7 +231,6 @@ class PartSegmenter:
                 vocab_size(self.config),
                 seed=seed,
                 corpus_average=self.corpus_average,
-                corpus_size=self.init_corpus,
                 **asdict(self.hdp),
             )
             self.documents[label] = 0
@@ -251,9 +285,9 @@ class PartSegmenter:
         self.teach(view.points, [view.part_names[i] for i in view.parts], view.category)
 
     def loglik(self, counts: np.ndarray, labels: Sequence[Label]) -> np.ndarray:
-        """Variational bound of each document under each label ``(M, L)``: one
-        batched document step over (document, label) pairs, ``chunk`` documents
-        at a time."""
+        """Score (``self.score``; the variational bound by default) of each document
+        under each label ``(M, L)``: one batched document step over (document,
+        label) pairs, ``chunk`` documents at a time."""
         eb = np.stack([self.models[lab].elog_beta() for lab in labels])  # (L, K, V)
         es = np.stack([self.models[lab].elog_sticks() for lab in labels])  # (L, K)
         predictive = self.score == "predictive"
@@ -280,7 +314,9 @@ class PartSegmenter:
                 val = est.bound
             out[start : start + len(block)] = val.reshape(len(block), n_lab)
         if self.score == "eq4.3":
-            share = [self.models[lab].corpus_bound() / max(self.documents[lab], 1) for lab in labels]
+            share = [
+                self.models[lab].corpus_bound() / max(self.documents[lab], 1) for lab in labels
+            ]
             out += np.asarray(share)[None, :]
         return out
 
@@ -297,6 +333,7 @@ class PartSegmenter:
             "chunk": self.chunk,
             "passes": self.passes,
             "corpus_average": self.corpus_average,
+            "score": self.score,
             "labels": [[*lab, self.documents[lab]] for lab in self.models],
         }
         (directory / "parts.json").write_text(json.dumps(header, indent=1))
@@ -312,6 +349,7 @@ class PartSegmenter:
             header["chunk"],
             header.get("passes", 1),
             header.get("corpus_average", False),
+            header.get("score", "bound"),
         )
         for i, (category, part, documents) in enumerate(header["labels"]):
             with np.load(directory / f"parts_{i:04d}.npz") as blob:

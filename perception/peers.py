@@ -77,7 +77,9 @@ class SharedHDP:
     _mixtures: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
-        self.model = OnlineHDP(self.vocab_size, K=self.K, eta=0.5, seed=self.seed)
+        self.model = OnlineHDP(
+            self.vocab_size, K=self.K, eta=0.5, seed=self.seed, corpus_average=True
+        )
 
     def teach(self, x: Features, label: str) -> None:
         self.memory.vectors.append(x.bow)

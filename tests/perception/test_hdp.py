@@ -110,3 +110,65 @@ def test_online_lda_fits_better_than_uniform():
         lda.update([to_doc(d) for d in train[i : i + 10]], 100)
     per_word = lda.bound([to_doc(d) for d in test]).sum() / sum(d.sum() for d in test)
     assert per_word > np.log(1 / 40)
+
+
+def _stats(model: OnlineHDP, docs) -> np.ndarray:
+    """Σ_j Σ_t ϕ_jtk ζ_jnt·counts (Eq. 4.5's statistics) of ``docs`` under ``model``."""
+    est, ids, cnt = model.e_step(docs)
+    ss = np.zeros_like(model.lam)
+    for j in range(len(docs)):
+        np.add.at(ss.T, ids[j], (est.var_phi[j].T @ (est.phi[j] * cnt[j][:, None]).T).T)
+    return ss
+
+
+def test_corpus_average_keeps_every_taught_document():
+    """With ``corpus_average`` λ − η is the sum of every chunk's statistics, however the
+    chunks are sized (κ = 1 with t0 counted in documents), whereas the default
+    schedule with |c| growing over-weights the last, small chunk."""
+    docs = [to_doc(d) for d in _corpus(23, 7)]
+    chunks = [docs[:10], docs[10:20], docs[20:]]
+    model = OnlineHDP(40, K=10, T=5, seed=1, corpus_average=True)
+    seen, total = 0, np.zeros_like(model.lam)
+    for chunk in chunks:
+        ss = _stats(model, chunk)  # stats under the model the update will see
+        seen += len(chunk)
+        model.update(chunk, seen)
+        total = total[model.last_order] + ss[model.last_order]
+    assert np.allclose(model.lam - model.eta, total)
+    assert np.isclose((model.lam - model.eta).sum(), sum(d[1].sum() for d in docs))
+    assert np.isclose(model.m.sum(), 23 * model.T)
+    default = OnlineHDP(40, K=10, T=5, seed=1)
+    seen = 0
+    for chunk in chunks:
+        seen += len(chunk)
+        default.update(chunk, seen)
+    assert not np.isclose((default.lam - default.eta).sum(), sum(d[1].sum() for d in docs))
+
+
+def test_corpus_average_revisit_replaces_a_chunks_share():
+    """A second sweep with ``previous`` swaps the chunk's old statistics for new ones."""
+    docs = [to_doc(d) for d in _corpus(12, 8)]
+    model = OnlineHDP(40, K=10, T=5, seed=2, corpus_average=True)
+    model.update(docs, 12)
+    old = model.last_stats
+    ss = _stats(model, docs)
+    model.update(docs, 12, old)
+    order = model.last_order
+    assert np.allclose(model.lam - model.eta, ss[order])
+    assert np.allclose(model.m.sum(), 12 * model.T)
+
+
+def test_corpus_average_state_round_trip():
+    model = OnlineHDP(40, K=10, T=5, corpus_average=True)
+    model.update([to_doc(d) for d in _corpus(5, 9)], 5)
+    other = OnlineHDP(40, K=10, T=5, corpus_average=True)
+    other.load_state(model.state())
+    assert other.seen == 5 and np.allclose(other.lam, model.lam)
+
+
+def test_corpus_bound_is_minus_kl_and_zero_at_the_prior():
+    model = OnlineHDP(40, K=10, T=5)
+    model.lam[:] = model.eta
+    assert np.isclose(model.corpus_bound(), 0.0, atol=1e-8)
+    model.update([to_doc(d) for d in _corpus(5, 10)], 5)
+    assert model.corpus_bound() < 0

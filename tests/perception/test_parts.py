@@ -99,3 +99,35 @@ def test_frame_search_recovers_a_knife_seen_in_flipped_frames() -> None:
             seg.teach_view(v)
         scores[search] = np.mean([view_miou(seg, v) for v in test])
     assert scores[True] >= scores[False] and scores[True] > 0.7
+
+
+def test_every_taught_keypoint_counts_once_in_its_parts_model() -> None:
+    """The default step (``corpus_average``) keeps all of a part's documents: λ − η
+    holds exactly the word counts of every keypoint taught to that part, however
+    the views split into chunks; the per-chunk schedule ρ = (τ0 + t0)^−κ does not."""
+    views = generate_dataset(["table"], per_category=3, views=1, seed=0)
+    for average in (True, False):
+        seg = PartSegmenter(chunk=16, corpus_average=average)
+        totals: dict[str, float] = {}
+        for v in views:
+            docs = point_documents(v.points, seg.config)
+            names = np.array([v.part_names[v.parts[i]] for i in docs.keypoints])
+            for part in set(names):
+                totals[part] = totals.get(part, 0.0) + docs.counts[names == part].sum()
+            seg.teach_view(v)
+        for (_, part), model in seg.models.items():
+            held = (model.lam - model.eta).sum()
+            assert np.isclose(held, totals[part]) == average
+
+
+def test_alternative_scores_rank_like_the_bound(taught: PartSegmenter) -> None:
+    view = generate_dataset(["mug"], 1, 1, seed=5)[0]
+    counts = point_documents(view.points, taught.config).counts[:8]
+    labels = [lab for lab in taught.labels if lab[0] == "mug"]
+    bound = taught.loglik(counts, labels)
+    for score in ("predictive", "eq4.3"):
+        other = PartSegmenter(taught.config, taught.hdp, score=score)
+        other.models, other.documents = taught.models, taught.documents
+        ll = other.loglik(counts, labels)
+        assert ll.shape == bound.shape and np.all(np.isfinite(ll))
+        assert np.mean(ll.argmax(axis=1) == bound.argmax(axis=1)) >= 0.5
