@@ -121,6 +121,25 @@ def _open(page, label: str, heading: str) -> None:
     _settled(page)
 
 
+def _drawn_frame(page, node: str):
+    """The graph component's frame once it has drawn ``node``. The component's
+    iframe can be replaced while Streamlit reruns, so each poll looks it up again
+    instead of waiting on a frame that may be stale."""
+    deadline = time.monotonic() + STEP_TIMEOUT_MS / 1000
+    while True:
+        handle = page.locator('iframe[title*="st_link_analysis"]').last.element_handle()
+        frame = handle.content_frame() if handle is not None else None
+        try:
+            if frame is not None and frame.evaluate(CY_NODE_DRAWN, node):
+                return frame
+        except Exception:  # the frame was detached mid-poll: look it up again
+            if time.monotonic() > deadline:
+                raise
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"graph component never drew node {node!r}")
+        time.sleep(0.25)
+
+
 def _settled(page) -> None:
     """Wait until the script run triggered by the last interaction has finished."""
     page.locator('[data-testid="stApp"][data-test-script-state="notRunning"]').wait_for()
@@ -154,8 +173,7 @@ def test_graph_page_draws_the_component(page, screenshots: Path) -> None:
     component.content_frame.locator("#cy canvas").first.wait_for()
     assert _metric(page, "in") == "3"
     assert _metric(page, "out") == "1"
-    frame = component.element_handle().content_frame()
-    frame.wait_for_function(CY_NODE_DRAWN, arg="r")
+    frame = _drawn_frame(page, "r")
     where = frame.evaluate(CY_NODE_POSITION, "r")
     frame.locator("#cy").click(position=where)
     page.get_by_test_id("stMarkdown").filter(has_text="Selected:").filter(has_text="cup").wait_for()
@@ -257,6 +275,5 @@ def test_imported_bipolar_framework_is_drawn(page, screenshots: Path, tmp_path: 
         "27 of 27 arguments shown"
         in page.get_by_test_id("stCaptionContainer").all_inner_texts()[-1]
     )
-    frame = page.locator('iframe[title*="st_link_analysis"]').element_handle().content_frame()
-    frame.wait_for_function(CY_NODE_DRAWN, arg="q2")
+    _drawn_frame(page, "q2")
     page.screenshot(path=screenshots / "graph-scene.png", full_page=True)
