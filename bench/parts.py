@@ -224,6 +224,15 @@ def _oe_table(oe, note: str) -> dict:
     return summ
 
 
+def _oe_json(summ: dict, runs: list) -> dict:
+    """The JSON of an open-ended summary: means, standard deviations, experiments."""
+    keys = ("ci", "lp", "aip", "miou", "corrections", "lc")
+    return {k: summ[k]["mean"] for k in keys} | {
+        "std": {k: v["std"] for k, v in summ.items()},
+        "experiments": [r.summary() for r, _ in runs],
+    }
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", required=True)
@@ -309,20 +318,8 @@ def main() -> None:
         "offline_frame_search": {
             k: ext[k] for k in ("miou", "miou_cleanup", "per_category", "per_part")
         },
-        "open_ended": {k: summ[k]["mean"] for k in ("ci", "lp", "aip", "miou")}
-        | {
-            "corrections": summ["corrections"]["mean"],
-            "lc": summ["lc"]["mean"],
-            "std": {k: v["std"] for k, v in summ.items()},
-            "experiments": [r.summary() for r, _ in oe],
-        },
-        "open_ended_frame_search": {k: summ_ext[k]["mean"] for k in ("ci", "lp", "aip", "miou")}
-        | {
-            "corrections": summ_ext["corrections"]["mean"],
-            "lc": summ_ext["lc"]["mean"],
-            "std": {k: v["std"] for k, v in summ_ext.items()},
-            "experiments": [r.summary() for r, _ in oe_ext],
-        },
+        "open_ended": _oe_json(summ, oe),
+        "open_ended_frame_search": _oe_json(summ_ext, oe_ext),
         "curve": cur,
         "plots": files,
         "seconds": elapsed,

@@ -150,22 +150,32 @@ BREAKDOWN_SPLIT = 30
 """The per-step breakdown separates the first 30 attempts (``acc_at_30``) from the rest."""
 
 
-def breakdown(task: Task, successes: list[list[int]]) -> dict[str, dict[str, float]] | None:
+def seen_flags(task: Task) -> list[list[bool]] | None:
+    """Per run and attempt, whether the attempt's relevant key came up before in
+    the run (:func:`scenarios.seen_keys`); ``None`` for a data set."""
+    if task.is_data:
+        return None
+    sc = scenario(task.name, task.table)
+    return [seen_keys(task.stream(run), sc) for run in range(task.runs)]
+
+
+def breakdown(
+    seen: list[list[bool]] | None, successes: list[list[int]]
+) -> dict[str, dict[str, float]] | None:
     """Where a method's successes and failures come from (a per-step analysis):
     per run, the mean number of attempts whose relevant key had been seen
     before in the run (an oracle answers those) or not, split into successes
     and failures, for the first 30 attempts and for the rest."""
-    if task.is_data:
+    if seen is None:
         return None
-    sc = scenario(task.name, task.table)
     out = {
         part: dict.fromkeys(("seen_ok", "seen_wrong", "unseen_ok", "unseen_wrong"), 0.0)
         for part in ("first_30", "after_30")
     }
-    for run, row in enumerate(successes):
-        for t, (seen, ok) in enumerate(zip(seen_keys(task.stream(run), sc), row, strict=True)):
+    for flags, row in zip(seen, successes, strict=False):
+        for t, (was_seen, ok) in enumerate(zip(flags, row, strict=True)):
             part = "first_30" if t < BREAKDOWN_SPLIT else "after_30"
-            kind = f"{'seen' if seen else 'unseen'}_{'ok' if ok else 'wrong'}"
+            kind = f"{'seen' if was_seen else 'unseen'}_{'ok' if ok else 'wrong'}"
             out[part][kind] += 1 / len(successes)
     return out
 
@@ -206,6 +216,7 @@ def evaluate(
         raise ValueError(f"unknown methods {unknown}; known: {', '.join(METHODS)}")
     features = len(task.stream(0)[0][0])
     results: dict[str, Any] = {}
+    seen = seen_flags(task)
     ctx = mp.get_context("fork")
     for method in methods:
         if method.startswith("abl") and features > ABL_MAX_FEATURES:
@@ -229,7 +240,7 @@ def evaluate(
             "seconds_per_run": seconds / runs,
             "peak_rss_mb": peak,
             "arguments_stored": statistics.fmean(stored) if stored else None,
-            "breakdown": breakdown(task, successes),
+            "breakdown": breakdown(seen, successes),
         }
     return {
         "task": task.name,

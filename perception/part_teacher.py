@@ -41,7 +41,7 @@ import numpy as np
 
 from perception.parts import PartSegmenter, mean_iou
 from perception.synthetic import View
-from perception.teacher import experiment_order
+from perception.teacher import experiment_order, teaching_loop
 
 
 @dataclass
@@ -98,8 +98,9 @@ def run_part_experiment(
     """Run the §6.5.2 protocol on a fresh ``segmenter`` with ``views``."""
     order, pool = experiment_order([v.category for v in views], seed)
     pool = {c: list(idx) for c, idx in pool.items()}
-    learned: list[str] = []
     stored: dict[tuple[str, str], int] = {}
+    scores: list[float] = []
+    curve: list[tuple[int, int, float, bool]] = []
 
     def store(view: View) -> None:
         segmenter.teach_view(view)
@@ -109,48 +110,25 @@ def run_part_experiment(
     def introduce(cat: str) -> None:
         for _ in range(min(teach_views, len(pool[cat]))):
             store(views[pool[cat].pop()])
-        learned.append(cat)
 
-    remaining = list(order)
-    introduce(remaining.pop(0))
-    window: list[float] = []
-    scores: list[float] = []
-    curve: list[tuple[int, int, float, bool]] = []
-    corrections = 0
-    turn = 0
-    stop = "lack of data"
-    while True:
-        live = [c for c in learned if pool[c]]
-        if not live:
-            stop = "out of views"
-            break
-        view = views[pool[live[turn % len(live)]].pop()]
-        turn += 1
-        score = view_score(segmenter, view)
+    def answer(cat: str, i: int) -> float:
+        score = view_score(segmenter, views[i])
+        if score < tau:  # a wrong segmentation: the teacher corrects it
+            store(views[i])
+        return score
+
+    def record(score: float, learned: int) -> None:
         scores.append(score)
-        window.append(score)
-        wrong = score < tau
-        if wrong:
-            store(view)
-            corrections += 1
-        n = len(learned)
-        reached = len(window) >= 3 * n and float(np.mean(window[-3 * n :])) >= tau
-        curve.append((len(scores), n - (not reached), score, wrong))
+        curve.append((len(scores), learned, score, score < tau))
         if on_question is not None:
             on_question()
-        if reached:
-            if not remaining:
-                break
-            introduce(remaining.pop(0))
-            window = []
-        elif len(window) >= patience:
-            stop = "breakpoint"
-            break
+
+    stop, learned = teaching_loop(order, pool, introduce, answer, tau, patience, record)
     counted = learned if stop == "lack of data" else learned[:-1]
     parts = [lab for lab in segmenter.labels if lab[0] in counted]
     return PartExperimentResult(
         ci=len(scores),
-        corrections=corrections,
+        corrections=sum(wrong for *_, wrong in curve),
         lp=len(parts),
         lc=len(counted),
         categories=len(order),

@@ -67,6 +67,54 @@ def experiment_order(labels: Sequence[str], seed: int) -> tuple[list[str], dict[
     return order, {c: [views[c][i] for i in rng.permutation(len(views[c]))] for c in cats}
 
 
+def teaching_loop(
+    order: Sequence[str],
+    pool: dict[str, list[int]],
+    introduce: Callable[[str], None],
+    answer: Callable[[str, int], float],
+    tau: float,
+    patience: int,
+    on_answer: Callable[[float, int], None],
+) -> tuple[str, list[str]]:
+    """The §4.4.3 protocol, shared by the category teacher and the part teacher
+    (:mod:`perception.part_teacher`).
+
+    ``introduce(cat)`` teaches a new category's first views (taken from
+    ``pool[cat]``); ``answer(cat, i)`` asks about unseen view ``i`` of a learned
+    category, corrects the learner when needed and returns the score the window
+    averages (1 / 0 for a right / wrong category, a view's mIoU for parts).
+    After each answer ``on_answer(score, learned)`` gets the number of
+    categories that count as learned. Returns the stop reason and the
+    categories introduced, in order."""
+    learned: list[str] = []
+    remaining = list(order)
+
+    def start(cat: str) -> None:
+        introduce(cat)
+        learned.append(cat)
+
+    start(remaining.pop(0))
+    window: list[float] = []
+    turn = 0
+    while True:
+        live = [c for c in learned if pool[c]]
+        if not live:
+            return "out of views", learned
+        cat = live[turn % len(live)]
+        turn += 1
+        window.append(answer(cat, pool[cat].pop()))
+        n = len(learned)
+        reached = len(window) >= 3 * n and float(np.mean(window[-3 * n :])) >= tau
+        on_answer(window[-1], n - (not reached))
+        if reached:
+            if not remaining:
+                return "lack of data", learned
+            start(remaining.pop(0))
+            window = []
+        elif len(window) >= patience:
+            return "breakpoint", learned
+
+
 def run_experiment(
     learner: Learner,
     features: Sequence[Features],
@@ -80,52 +128,30 @@ def run_experiment(
     """Run the §4.4.3 protocol on ``learner`` with views ``features`` / ``labels``."""
     order, pool = experiment_order(labels, seed)
     pool = {c: list(v) for c, v in pool.items()}
-    learned: list[str] = []
     stored = {c: 0 for c in order}
-    right = asked = 0
+    scores: list[float] = []
     curve: list[tuple[int, int, float]] = []
-    stop = "lack of data"
 
     def introduce(cat: str) -> None:
         for _ in range(min(teach_views, len(pool[cat]))):
             learner.teach(features[pool[cat].pop()], cat)
             stored[cat] += 1
-        learned.append(cat)
 
-    remaining = list(order)
-    introduce(remaining.pop(0))
-    window: list[bool] = []
-    turn = 0
-    while True:
-        live = [c for c in learned if pool[c]]
-        if not live:
-            stop = "out of views"
-            break
-        cat = live[turn % len(live)]
-        turn += 1
-        i = pool[cat].pop()
+    def answer(cat: str, i: int) -> float:
         guess, _ = learner.ask(features[i])
-        ok = guess == cat
-        asked += 1
-        right += ok
-        window.append(ok)
-        if not ok:
+        if guess != cat:
             learner.correct(features[i], cat)
             stored[cat] += 1
-        n = len(learned)
-        recent = window[-3 * n :]
-        reached = len(window) >= 3 * n and np.mean(recent) >= tau
-        curve.append((asked, n - (not reached), right / asked))
+        return float(guess == cat)
+
+    def record(score: float, learned: int) -> None:
+        scores.append(score)
+        curve.append((len(scores), learned, sum(scores) / len(scores)))
         if on_question is not None:
             on_question()
-        if reached:
-            if not remaining:
-                break
-            introduce(remaining.pop(0))
-            window = []
-        elif len(window) >= patience:
-            stop = "breakpoint"
-            break
+
+    stop, learned = teaching_loop(order, pool, introduce, answer, tau, patience, record)
+    asked, right = len(scores), sum(scores)
     lc = len(learned) - (stop != "lack of data")
     n_stored = sum(stored[c] for c in learned)
     return ExperimentResult(

@@ -42,8 +42,9 @@ from kb import formats
 from kb.errors import NotFoundError
 from kb.store import KnowledgeBase
 from learners.aabl import AABL
+from learners.evaluate import run_once
 from learners.explain import explain_prediction
-from learners.scenarios import episode, scenario
+from learners.scenarios import BEHAVIOURS, scenario
 from perception.recognise import FRAMEWORK as SEE_FRAMEWORK
 from perception.recognise import Recogniser, add_expert_argument, occlude
 from perception.synthetic import generate_dataset
@@ -100,11 +101,7 @@ def _recovery(store: KnowledgeBase, attempts: int = 200) -> None:
     sc = scenario("1")
     stream = sc.stream(random.Random(3), attempts)
     learner = AABL(seed=1)
-    hits = 0
-    for x, y in stream:
-        ok, found, _ = episode(learner.predict_one(x), y)
-        hits += ok
-        learner.learn_one(x, found)
+    hits = sum(run_once(learner, stream, BEHAVIOURS))
     txid = learner.save(store, RECOVERY_FRAMEWORK, actor="demo")
     size = learner.size()
     out.print(
