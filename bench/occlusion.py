@@ -13,7 +13,16 @@ categories). Methods, all in the same run on the same folds:
   (:class:`perception.recognise.Recogniser`, thesis §6.5.3);
 * ``local_hdp`` — whole-object Local-HDP over a spin-image dictionary
   (chapter 4, the thesis's Table 6.4 peer);
-* ``good_nn`` — GOOD descriptor + nearest neighbour.
+* ``good_nn`` — GOOD descriptor + nearest neighbour;
+* ``parts_aabl_local`` — an extension beyond the thesis: ``parts_aabl`` with
+  *local* spin images (support = ``LOCAL_SUPPORT`` × the view extent, as the
+  whole-object Local-HDP's) instead of the local-to-global ones, so that a cut
+  changes mainly the keypoints near it.
+
+``--clouds complete`` runs the same protocol on whole models sampled evenly
+over their surface (:func:`perception.synthetic.generate_complete`; ``--views``
+is then the number of samples per instance), the kind of cloud of the thesis's
+ShapeNet experiment; the default is single camera views.
 
 Output JSON: ``{"complete": {method: accuracy}, "occluded": {method: accuracy},
 "per_fold": [...], "protocol": {...}, "seconds": ...}`` (means over folds).
@@ -40,11 +49,26 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 from perception.bow import build_dictionary  # noqa: E402
 from perception.evaluate import describe  # noqa: E402
 from perception.local_hdp import LocalHDP  # noqa: E402
+from perception.parts import PartConfig, PartSegmenter  # noqa: E402
 from perception.peers import NearestNeighbour  # noqa: E402
 from perception.recognise import Recogniser, occlude  # noqa: E402
-from perception.synthetic import CATEGORIES, View, generate_dataset  # noqa: E402
+from perception.synthetic import (  # noqa: E402
+    CATEGORIES,
+    View,
+    generate_complete,
+    generate_dataset,
+)
 
-METHODS = ("parts_aabl", "local_hdp", "good_nn")
+METHODS = ("parts_aabl", "parts_aabl_local", "local_hdp", "good_nn")
+LOCAL_SUPPORT = 0.25
+"""Spin-image support (fraction of the extent) of the ``parts_aabl_local`` extension."""
+
+
+def _local_recogniser() -> Recogniser:
+    config = PartConfig(pinpoint=False, spin_support=LOCAL_SUPPORT)
+    return Recogniser(segmenter=PartSegmenter(config=config))
+
+
 console = Console(stderr=True)
 
 
@@ -63,9 +87,10 @@ def fold_of(views: list[View], folds: int, rng: np.random.Generator) -> dict[tup
 
 def run_fold(train: list[View], tests: dict[str, list[View]], step) -> dict[str, dict[str, float]]:
     """Teach every method ``train``; accuracy of each on each test set."""
-    rec = Recogniser()
+    recognisers = {"parts_aabl": Recogniser(), "parts_aabl_local": _local_recogniser()}
     for v in train:
-        rec.teach_view(v)
+        for rec in recognisers.values():
+            rec.teach_view(v)
     step()
     described = describe(train)
     dictionary = build_dictionary(described.spins)
@@ -78,13 +103,13 @@ def run_fold(train: list[View], tests: dict[str, list[View]], step) -> dict[str,
     for name, views in tests.items():
         d = describe(views)
         xs, truth = d.features(dictionary), d.labels
-        hits = []
+        hits: dict[str, list[bool]] = {m: [] for m in recognisers}
         for v in views:
-            hits.append(rec.see(v.points).category == v.category)
+            for m, rec in recognisers.items():
+                hits[m].append(rec.see(v.points).category == v.category)
             step()
         pairs = list(zip(xs, truth, strict=True))
-        out[name] = {
-            "parts_aabl": float(np.mean(hits)),
+        out[name] = {m: float(np.mean(h)) for m, h in hits.items()} | {
             "local_hdp": float(np.mean([hdp.ask(x)[0] == y for x, y in pairs])),
             "good_nn": float(np.mean([nn.ask(x)[0] == y for x, y in pairs])),
             "n": len(views),
@@ -100,10 +125,17 @@ def main() -> None:
     ap.add_argument("--views", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--categories", default=",".join(CATEGORIES))
+    ap.add_argument(
+        "--clouds",
+        choices=("views", "complete"),
+        default="views",
+        help="single camera views, or whole models sampled evenly (ShapeNet-style, §6.5)",
+    )
     a = ap.parse_args()
     start = time.perf_counter()
     categories = a.categories.split(",")
-    views = generate_dataset(categories, a.per_category, a.views, seed=a.seed)
+    make = generate_dataset if a.clouds == "views" else generate_complete
+    views = make(categories, a.per_category, a.views, seed=a.seed)
     rng = np.random.default_rng(a.seed)
     folds = fold_of(views, a.folds, rng)
     per_fold = []

@@ -11,13 +11,20 @@
   with the frame-search extension, reported apart.
 * The same offline protocol with ``PartConfig(frame_search=True)`` (an
   extension beyond the thesis, see :mod:`perception.parts`), reported apart.
+* The Local-LDA peer (Table 6.3a, :class:`perception.part_peers.LocalLDAParts`)
+  on the same folds and, open-ended, the same category/view orders.
 * Learning curve (Fig. 6.10 style): offline mIoU against the number n of
   training views per category, n ∈ {1, 2, 4, max}.
 * Fig. 6.9 style renderings: segmented test views coloured by predicted part,
   wrongly labelled points in red.
 
 The offline and curve data are seed ``--seed`` (0), the open-ended data seed
-``--oe-seed`` (2); parameters were chosen on seed 1 only.
+``--oe-seed`` (2); parameters were chosen on seed 1 only. ``--clouds complete``
+runs everything on whole models sampled evenly over their surface
+(:func:`perception.synthetic.generate_complete`, the kind of cloud of the
+thesis's ShapeNet experiments; ``--views`` / ``--oe-views`` then count samples
+per instance) instead of single camera views; ``--voxel`` sets the keypoint
+voxel (fraction of the extent) of every configuration.
 
     python bench/parts.py --json bench/parts.json --plots bench/parts_plots
 """
@@ -44,11 +51,17 @@ from rich.console import Console  # noqa: E402
 from rich.progress import Progress  # noqa: E402
 from rich.table import Table  # noqa: E402
 
+from perception.part_peers import LocalLDAParts  # noqa: E402
 from perception.part_teacher import run_part_experiment, summarise  # noqa: E402
 from perception.parts import PartConfig, PartSegmenter, mean_iou, part_iou  # noqa: E402
 from perception.recognise import cleanup  # noqa: E402
 from perception.render import Drawn, render_segmentations  # noqa: E402
-from perception.synthetic import CATEGORIES, View, generate_dataset  # noqa: E402
+from perception.synthetic import (  # noqa: E402
+    CATEGORIES,
+    View,
+    generate_complete,
+    generate_dataset,
+)
 
 console = Console(width=110)
 DEFAULT = PartConfig()
@@ -70,25 +83,27 @@ def _folds(views: list[View], per_category: int, folds: int, seed: int) -> list[
     ]
 
 
-def _train(views: list[View], config: PartConfig = DEFAULT) -> PartSegmenter:
-    seg = PartSegmenter(config)
+def _train(views: list[View], config: PartConfig = DEFAULT, kind=PartSegmenter) -> PartSegmenter:
+    seg = kind(config)
     for v in views:
         seg.teach_view(v)
     return seg
 
 
-def offline(splits, progress: Progress, config: PartConfig = DEFAULT) -> tuple[dict, list]:
+def offline(
+    splits, progress: Progress, config: PartConfig = DEFAULT, kind=PartSegmenter
+) -> tuple[dict, list]:
     """Per-category and per-part IoU, raw and cleaned, and seconds per object."""
     raw: dict[str, list[float]] = {}
     clean: dict[str, list[float]] = {}
     parts: dict[str, list[float]] = {}
     t_seg, t_clean, t_teach, n_teach = [], [], 0.0, 0
     shown: list = []
-    name = "offline 2-fold" + (" (frame search)" if config.frame_search else "")
+    name = "offline 2-fold" + _variant(config, kind)
     task = progress.add_task(name, total=sum(len(te) for _, te in splits))
     for train, test in splits:
         start = time.perf_counter()
-        seg = _train(train, config)
+        seg = _train(train, config, kind)
         t_teach += time.perf_counter() - start
         n_teach += len(train)
         for v in test:
@@ -125,7 +140,9 @@ def offline(splits, progress: Progress, config: PartConfig = DEFAULT) -> tuple[d
     return out, shown
 
 
-def curve(splits, sizes: list[int], seed: int, progress: Progress) -> dict[str, float]:
+def curve(
+    splits, sizes: list[int], seed: int, progress: Progress, config: PartConfig = DEFAULT
+) -> dict[str, float]:
     """Offline mIoU (mean over categories) with n training views per category."""
     rng = np.random.default_rng(seed)
     out = {}
@@ -139,7 +156,7 @@ def curve(splits, sizes: list[int], seed: int, progress: Progress) -> dict[str, 
             chosen = [
                 vs[i] for vs in by_cat.values() for i in rng.permutation(len(vs))[: n or None]
             ]
-            seg = _train(chosen)
+            seg = _train(chosen, config)
             for v in test:
                 s = seg.segment(v.points, v.category)
                 iou = part_iou(_truth(v), [p for _, p in s.point_parts()], v.part_names)
@@ -149,15 +166,26 @@ def curve(splits, sizes: list[int], seed: int, progress: Progress) -> dict[str, 
     return out
 
 
+def _variant(config: PartConfig, kind) -> str:
+    return (" (frame search)" if config.frame_search else "") + (
+        " (Local-LDA)" if kind is LocalLDAParts else ""
+    )
+
+
 def open_ended(
-    views: list[View], experiments: int, patience: int, progress: Progress, config=DEFAULT
+    views: list[View],
+    experiments: int,
+    patience: int,
+    progress: Progress,
+    config=DEFAULT,
+    kind=PartSegmenter,
 ):
-    name = "open-ended" + (" (frame search)" if config.frame_search else "")
+    name = "open-ended" + _variant(config, kind)
     task = progress.add_task(name, total=experiments)
     results = []
     for e in range(experiments):
         start = time.perf_counter()
-        res = run_part_experiment(PartSegmenter(config), views, seed=e, patience=patience)
+        res = run_part_experiment(kind(config), views, seed=e, patience=patience)
         results.append((res, time.perf_counter() - start))
         progress.advance(task)
     return results
@@ -246,47 +274,47 @@ def main() -> None:
     ap.add_argument("--oe-views", type=int, default=10)
     ap.add_argument("--oe-seed", type=int, default=2)
     ap.add_argument("--patience", type=int, default=100)
+    ap.add_argument("--clouds", choices=("views", "complete"), default="views")
+    ap.add_argument("--voxel", type=float, default=DEFAULT.voxel)
+    ap.add_argument(
+        "--no-extension",
+        dest="extension",
+        action="store_false",
+        help="skip the frame-search runs (an extension beyond the thesis)",
+    )
     a = ap.parse_args()
+    base = PartConfig(voxel=a.voxel)
+    search = PartConfig(voxel=a.voxel, frame_search=True)
+    make = generate_dataset if a.clouds == "views" else generate_complete
     plots = Path(a.plots)
     plots.mkdir(parents=True, exist_ok=True)
     wall = time.perf_counter()
-    views = generate_dataset(list(CATEGORIES), a.per_category, a.views, seed=a.seed)
+    views = make(list(CATEGORIES), a.per_category, a.views, seed=a.seed)
     splits = _folds(views, a.per_category, a.folds, a.seed)
-    oe_views = generate_dataset(list(CATEGORIES), a.oe_per_category, a.oe_views, seed=a.oe_seed)
+    oe_views = make(list(CATEGORIES), a.oe_per_category, a.oe_views, seed=a.oe_seed)
     with Progress(console=console, transient=True) as progress:
-        off, shown = offline(splits, progress)
-        ext, _ = offline(splits, progress, PartConfig(frame_search=True))
-        oe = open_ended(oe_views, a.experiments, a.patience, progress)
-        oe_ext = open_ended(
-            oe_views, a.experiments, a.patience, progress, PartConfig(frame_search=True)
-        )
-        cur = curve(splits, [1, 2, 4, 0], a.seed, progress)
+        off, shown = offline(splits, progress, base)
+        ext = offline(splits, progress, search)[0] if a.extension else None
+        lda = offline(splits, progress, base, LocalLDAParts)[0]
+        oe = open_ended(oe_views, a.experiments, a.patience, progress, base)
+        oe_lda = open_ended(oe_views, a.experiments, a.patience, progress, base, LocalLDAParts)
+        oe_ext = open_ended(oe_views, a.experiments, a.patience, progress, search) if ext else None
+        cur = curve(splits, [1, 2, 4, 0], a.seed, progress, base)
     files = [*_render(shown, plots), _plot_curve(cur, plots)]
 
     t = Table(title="Offline part segmentation, 2-fold, category known (Table 6.2 style)")
-    cols = ("category", "parts", "mIoU raw", "mIoU SDT-BP", "frame search raw", "f.s. SDT-BP")
+    cols = ("category", "parts", "mIoU raw", "mIoU SDT-BP", "Local-LDA raw")
+    cols += ("frame search raw", "f.s. SDT-BP") if ext else ()
     for col in cols:
         t.add_column(col, justify="left" if col in ("category", "parts") else "right")
     for c, x in off["per_category"].items():
         names = next(v.part_names for v in views if v.category == c)
-        y = ext["per_category"][c]
-        t.add_row(
-            c,
-            " ".join(names),
-            f"{x['raw']:.3f}",
-            f"{x['cleanup']:.3f}",
-            f"{y['raw']:.3f}",
-            f"{y['cleanup']:.3f}",
-        )
-    t.add_row(
-        "mean",
-        "",
-        f"{off['miou']:.3f}",
-        f"{off['miou_cleanup']:.3f}",
-        f"{ext['miou']:.3f}",
-        f"{ext['miou_cleanup']:.3f}",
-        style="bold",
-    )
+        y = [ext["per_category"][c][k] for k in ("raw", "cleanup")] if ext else []
+        row = (x["raw"], x["cleanup"], lda["per_category"][c]["raw"], *y)
+        t.add_row(c, " ".join(names), *(f"{v:.3f}" for v in row))
+    y = [ext["miou"], ext["miou_cleanup"]] if ext else []
+    row = (off["miou"], off["miou_cleanup"], lda["miou"], *y)
+    t.add_row("mean", "", *(f"{v:.3f}" for v in row), style="bold")
     console.print(t)
     sec = off["seconds_per_object"]
     console.print(
@@ -296,13 +324,15 @@ def main() -> None:
     t = Table(title="Per-part IoU (raw), worst first")
     t.add_column("part")
     t.add_column("IoU", justify="right")
-    t.add_column("frame search", justify="right")
+    if ext:
+        t.add_column("frame search", justify="right")
     for p, x in sorted(off["per_part"].items(), key=lambda kv: kv[1])[:12]:
-        t.add_row(p, f"{x:.3f}", f"{ext['per_part'][p]:.3f}")
+        t.add_row(p, f"{x:.3f}", *([f"{ext['per_part'][p]:.3f}"] if ext else []))
     console.print(t)
 
     summ = _oe_table(oe, "")
-    summ_ext = _oe_table(oe_ext, ", frame search (extension)")
+    summ_lda = _oe_table(oe_lda, ", Local-LDA peer (Table 6.3a)")
+    summ_ext = _oe_table(oe_ext, ", frame search (extension)") if oe_ext else None
 
     t = Table(title="Learning curve: offline mIoU vs training views per category (Fig. 6.10 style)")
     for n in cur:
@@ -317,9 +347,13 @@ def main() -> None:
         | {"seconds_per_object": off["seconds_per_object"]},
         "offline_frame_search": {
             k: ext[k] for k in ("miou", "miou_cleanup", "per_category", "per_part")
-        },
+        }
+        if ext
+        else None,
+        "offline_local_lda": {k: lda[k] for k in ("miou", "miou_cleanup", "per_category")},
         "open_ended": _oe_json(summ, oe),
-        "open_ended_frame_search": _oe_json(summ_ext, oe_ext),
+        "open_ended_local_lda": _oe_json(summ_lda, oe_lda),
+        "open_ended_frame_search": _oe_json(summ_ext, oe_ext) if oe_ext else None,
         "curve": cur,
         "plots": files,
         "seconds": elapsed,

@@ -1,9 +1,11 @@
 """Perception benchmark (issue 5): Local-HDP against its peers, same run, same data.
 
 Offline 10-fold CV (folds grouped by object instance, ≤ 30 training views per
-category), ten simulated-teacher experiments (thesis §4.4.3), and the median
-teach / ask latency of the full view pipeline. Prints the table (ratios
-against Local-HDP) and writes ``--json``; ``--plots DIR`` writes the PNGs.
+category) repeated over ``--permutations`` orderings of the data (thesis
+§4.4.2; mean ± std over permutations), ten simulated-teacher experiments
+(thesis §4.4.3), and the median teach / ask latency of the full view pipeline.
+Prints the table (ratios against Local-HDP) and writes ``--json``;
+``--plots DIR`` writes the PNGs.
 
     .venv/bin/python bench/perception.py --json bench/perception.json --plots bench/perception
 """
@@ -35,8 +37,16 @@ def main() -> None:
     ap.add_argument("--experiments", type=int, default=10)
     ap.add_argument("--folds", type=int, default=10)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--permutations", type=int, default=10, help="orderings of the offline data (§4.4.2)"
+    )
     args = ap.parse_args()
-    plan = EvalPlan(folds=args.folds, experiments=args.experiments, seed=args.seed)
+    plan = EvalPlan(
+        folds=args.folds,
+        experiments=args.experiments,
+        seed=args.seed,
+        permutations=args.permutations,
+    )
     start = time.perf_counter()
     with Progress(console=out, transient=True) as progress:
         result = full_evaluation(plan, args.plots, progress)

@@ -1,8 +1,9 @@
 """Offline and open-ended evaluation of Local-HDP and its peers (thesis §4.4).
 
-* :func:`offline_cv` — k-fold cross-validation, folds grouped by object
-  instance (no view of a test object is ever taught), one dictionary per fold
-  from half of that fold's training views (§4.3.3); accuracy per method and
+* :func:`offline_cv` — k-fold cross-validation repeated over permutations of
+  the data (§4.4.2), folds grouped by object instance (no view of a test
+  object is ever taught), one dictionary per fold from half of that fold's
+  training views (§4.3.3); accuracy per method (mean and per permutation) and
   Local-HDP's confusion matrix.
 * :func:`open_ended` — repeated simulated-teacher experiments
   (:mod:`perception.teacher`) with one shared dictionary built from a disjoint
@@ -78,9 +79,18 @@ def _folds(groups: Sequence[int], k: int, seed: int) -> list[np.ndarray]:
 
 @dataclass
 class OfflineResult:
+    """Accuracy per method (mean over permutations), each permutation's accuracy,
+    and Local-HDP's confusion matrix summed over permutations."""
+
     accuracy: dict[str, float]
     confusion: np.ndarray
     categories: list[str]
+    per_permutation: dict[str, list[float]]
+
+    @property
+    def std(self) -> dict[str, float]:
+        """Population standard deviation of each method's accuracy over permutations."""
+        return {m: float(np.std(a)) for m, a in self.per_permutation.items()}
 
 
 def offline_cv(
@@ -90,32 +100,47 @@ def offline_cv(
     dictionary_size: int = 90,
     seed: int = 0,
     progress: Progress | None = None,
+    permutations: int = 10,
 ) -> OfflineResult:
-    """k-fold cross-validation (train once on k−1 folds in a shuffled order, then test)."""
+    """k-fold cross-validation, repeated over ``permutations`` orderings of the data.
+
+    Thesis §4.4.2: online variational inference is stochastic, so "the order of
+    the data instances has been permuted 10 times and for each permutation,
+    10-fold cross-validation has been used", results averaged. Permutation p
+    draws a fresh instance-grouped split and teaching order from ``seed + p``;
+    fold f of it builds its dictionary with seed ``seed + 1000 p + f`` (p = 0 is
+    the single-permutation protocol). Every method is taught in the same order
+    and tested on the same folds; each learner is taught once per fold.
+    """
     cats = sorted(set(data.labels))
-    right = dict.fromkeys(methods, 0)
     confusion = np.zeros((len(cats), len(cats)), dtype=int)
-    parts = _folds(data.groups, folds, seed)
-    task = progress.add_task("offline folds", total=folds) if progress else None
-    rng = np.random.default_rng(seed)
-    for f, test in enumerate(parts):
-        train = np.setdiff1d(np.arange(len(data.labels)), test)
-        dic = build_dictionary([data.spins[i] for i in train], dictionary_size, seed=seed + f)
-        feats = data.features(dic)
-        order = train[rng.permutation(len(train))]
-        for name in methods:
-            learner = METHODS[name](dic.size)
-            for i in order:
-                learner.teach(feats[i], data.labels[i])
-            for i in test:
-                guess = learner.ask(feats[i])[0]
-                right[name] += guess == data.labels[i]
-                if name == "local_hdp":
-                    confusion[cats.index(data.labels[i]), cats.index(guess)] += 1
-        if progress is not None:
-            progress.advance(task)
+    per_perm: dict[str, list[float]] = {m: [] for m in methods}
+    task = progress.add_task("offline folds", total=folds * permutations) if progress else None
     n = len(data.labels)
-    return OfflineResult({m: right[m] / n for m in methods}, confusion, cats)
+    for p in range(permutations):
+        right = dict.fromkeys(methods, 0)
+        rng = np.random.default_rng(seed + p)
+        for f, test in enumerate(_folds(data.groups, folds, seed + p)):
+            train = np.setdiff1d(np.arange(n), test)
+            dic_seed = seed + 1000 * p + f
+            dic = build_dictionary([data.spins[i] for i in train], dictionary_size, seed=dic_seed)
+            feats = data.features(dic)
+            order = train[rng.permutation(len(train))]
+            for name in methods:
+                learner = METHODS[name](dic.size)
+                for i in order:
+                    learner.teach(feats[i], data.labels[i])
+                for i in test:
+                    guess = learner.ask(feats[i])[0]
+                    right[name] += guess == data.labels[i]
+                    if name == "local_hdp":
+                        confusion[cats.index(data.labels[i]), cats.index(guess)] += 1
+            if progress is not None:
+                progress.advance(task)
+        for m in methods:
+            per_perm[m].append(right[m] / n)
+    mean = {m: float(np.mean(a)) for m, a in per_perm.items()}
+    return OfflineResult(mean, confusion, cats, per_perm)
 
 
 def open_ended(
@@ -170,7 +195,11 @@ def plot_confusion(result: OfflineResult, path: str) -> None:
             ax.text(c, r, str(v), ha="center", va="center", fontsize=7)
     ax.set_xlabel("predicted")
     ax.set_ylabel("true")
-    ax.set_title(f"Local-HDP offline confusion (accuracy {result.accuracy['local_hdp']:.3f})")
+    perms = len(result.per_permutation["local_hdp"])
+    ax.set_title(
+        f"Local-HDP offline confusion, {perms} permutation(s) summed "
+        f"(mean accuracy {result.accuracy['local_hdp']:.3f})"
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -242,6 +271,7 @@ class EvalPlan:
     experiments: int = 10
     dictionary_size: int = 90
     seed: int = 0
+    permutations: int = 10
 
 
 def full_evaluation(
@@ -259,6 +289,7 @@ def full_evaluation(
         dictionary_size=plan.dictionary_size,
         seed=s,
         progress=progress,
+        permutations=plan.permutations,
     )
     dict_views = generate_dataset(None, 3, 3, s + 99)
     dic = build_dictionary(describe(dict_views, progress=progress).spins, plan.dictionary_size, s)
@@ -273,7 +304,10 @@ def full_evaluation(
         plot_confusion(off, f"{out_dir}/confusion_local_hdp.png")
         plot_open_ended(runs, f"{out_dir}/open_ended.png")
     return {
-        "offline": {m: {"accuracy": a} for m, a in off.accuracy.items()},
+        "offline": {
+            m: {"accuracy": a, "std": off.std[m], "per_permutation": off.per_permutation[m]}
+            for m, a in off.accuracy.items()
+        },
         "open_ended": summarise(runs),
         "experiments": {m: [r.summary() for r in rs] for m, rs in runs.items()},
         "latency_ms": latency(dic, seed=s + 7),

@@ -87,7 +87,7 @@ from perception.good import pinpoint_descriptors
 from perception.hdp import OnlineHDP, doc_e_step
 from perception.keypoints import estimate_normals, view_extent, voxel_keypoints
 from perception.local_hdp import HDPConfig
-from perception.spin_image import local_to_global_spin_images
+from perception.spin_image import local_to_global_spin_images, spin_images
 from perception.synthetic import View
 
 Label = tuple[str, str]
@@ -101,7 +101,11 @@ class PartConfig:
     ``quantum``: counts carried by the spin image of a keypoint;
     ``pinpoint_weight``: the pinpoint descriptor's counts relative to it;
     ``frame_search``: choose the pinpoint frame among the four PCA sign
-    choices by likelihood (an extension, see the module notes)."""
+    choices by likelihood (an extension, see the module notes);
+    ``spin_support``: ``None`` for the local-to-global spin image (support =
+    the whole object, §6.4.1), or a support length as a fraction of the view
+    extent — a *local* spin image, an extension for occluded objects (a cut
+    then changes only the keypoints near it; see ``bench/RESULTS.md``)."""
 
     voxel: float = 0.07
     image_width: int = 8
@@ -111,6 +115,7 @@ class PartConfig:
     pinpoint: bool = True
     pinpoint_weight: float = 1.0
     frame_search: bool = False
+    spin_support: float | None = None
 
 
 @dataclass(frozen=True)
@@ -137,7 +142,11 @@ def point_documents(
     ``frames`` (pinpoint axis signs) a list, one per frame, sharing the spin block."""
     normals = estimate_normals(points, config.normal_k)
     keys = voxel_keypoints(points, config.voxel * view_extent(points))
-    spin = local_to_global_spin_images(points, normals, keys, config.image_width)
+    if config.spin_support is None:
+        spin = local_to_global_spin_images(points, normals, keys, config.image_width)
+    else:
+        support = config.spin_support * view_extent(points)
+        spin = spin_images(points, normals, keys, support, config.image_width, -1.0)
     out = []
     for signs in frames:
         blocks = [spin]
@@ -261,24 +270,27 @@ class PartSegmenter:
             ]
             docs = frames[int(np.argmax(scores))]
         for part in dict.fromkeys(names):
-            label = (category, str(part))
-            model = self._model(label)
-            rows = docs.counts[names == part]
-            stats: list = []
-            for sweep in range(self.passes):
-                for i, start in enumerate(range(0, len(rows), self.chunk)):
-                    batch = rows[start : start + self.chunk]
+            self._learn((category, str(part)), docs.counts[names == part])
+
+    def _learn(self, label: Label, rows: np.ndarray) -> None:
+        """Update ``label``'s model with its new documents ``rows``: one online step
+        per chunk of ``chunk`` (Algorithm 6.1), |c| = the label's documents so far."""
+        model = self._model(label)
+        stats: list = []
+        for sweep in range(self.passes):
+            for i, start in enumerate(range(0, len(rows), self.chunk)):
+                batch = rows[start : start + self.chunk]
+                if sweep == 0:
+                    self.documents[label] += len(batch)
+                revisit = self.corpus_average and sweep > 0
+                model.update(_docs(batch), self.documents[label], stats[i] if revisit else None)
+                if self.corpus_average:
+                    order = model.last_order
+                    stats = [(b[order], s[order]) for b, s in stats]
                     if sweep == 0:
-                        self.documents[label] += len(batch)
-                    revisit = self.corpus_average and sweep > 0
-                    model.update(_docs(batch), self.documents[label], stats[i] if revisit else None)
-                    if self.corpus_average:
-                        order = model.last_order
-                        stats = [(b[order], s[order]) for b, s in stats]
-                        if sweep == 0:
-                            stats.append(model.last_stats)
-                        else:
-                            stats[i] = model.last_stats
+                        stats.append(model.last_stats)
+                    else:
+                        stats[i] = model.last_stats
 
     def teach_view(self, view: View) -> None:
         """:meth:`teach` with a synthetic view's own part names."""

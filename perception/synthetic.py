@@ -352,6 +352,39 @@ def render_view(
     return noisy, seen
 
 
+def even_sample(points: np.ndarray, target: int, rng: np.random.Generator) -> np.ndarray:
+    """Indices of about ``target`` points spread evenly over a surface sample: one
+    random point per occupied voxel, the voxel edge set (two passes, as the
+    camera's pixel size) so that about ``target`` voxels are occupied; then at
+    most ``target`` of them at random."""
+
+    def per_voxel(edge: float) -> np.ndarray:
+        cell = np.floor((points - points.min(axis=0)) / edge).astype(np.int64)
+        key = np.ravel_multi_index(cell.T, cell.max(axis=0) + 1)
+        order = np.lexsort((rng.uniform(size=len(key)), key))
+        first = np.ones(len(order), dtype=bool)
+        first[1:] = key[order][1:] != key[order][:-1]
+        return order[first]
+
+    edge = float(np.ptp(points, axis=0).max()) / 40.0
+    for _ in range(2):  # occupied voxels of a surface scale as edge^-2
+        chosen = per_voxel(edge)
+        edge *= np.sqrt(len(chosen) / target)
+    chosen = per_voxel(edge)
+    return np.sort(rng.choice(chosen, min(target, len(chosen)), replace=False))
+
+
+def _instances(categories: list[str] | None, per_category: int, seed: int):
+    """Each instance of each category with its random stream: ``(category,
+    instance, rng, build_object(...))``; instance ``i`` of category ``c`` depends
+    only on (seed, c's name, i)."""
+    for cat in categories or list(CATEGORIES):
+        code = int.from_bytes(cat.encode()[:8].ljust(8, b"\0"), "little")
+        for inst in range(per_category):
+            rng = np.random.default_rng([seed, code, inst])
+            yield cat, inst, rng, build_object(cat, rng)
+
+
 def generate_dataset(
     categories: list[str] | None = None,
     per_category: int = 10,
@@ -362,12 +395,28 @@ def generate_dataset(
     """``per_category`` instances of each category, ``views`` views of each;
     instance ``i`` of category ``c`` depends only on (seed, c's name, i)."""
     out = []
-    for cat in categories or list(CATEGORIES):
-        code = int.from_bytes(cat.encode()[:8].ljust(8, b"\0"), "little")
-        for inst in range(per_category):
-            rng = np.random.default_rng([seed, code, inst])
-            pts, nrm, lab, names = build_object(cat, rng)
-            for v in range(views):
-                cloud, seen = render_view(pts, nrm, rng, target_points)
-                out.append(View(cloud, lab[seen], cat, names, inst, v))
+    for cat, inst, rng, (pts, nrm, lab, names) in _instances(categories, per_category, seed):
+        for v in range(views):
+            cloud, seen = render_view(pts, nrm, rng, target_points)
+            out.append(View(cloud, lab[seen], cat, names, inst, v))
+    return out
+
+
+def generate_complete(
+    categories: list[str] | None = None,
+    per_category: int = 10,
+    samples: int = 1,
+    seed: int = 0,
+    target_points: int = 2048,
+) -> list[View]:
+    """ShapeNet-style complete clouds (thesis §6.5): the instances of
+    :func:`generate_dataset` (same ``seed``), each sampled ``samples`` times
+    evenly over its whole surface (:func:`even_sample`, ``target_points``
+    points), centred on the centroid, no noise; ``View.view`` numbers the samples."""
+    out = []
+    for cat, inst, rng, (pts, _, lab, names) in _instances(categories, per_category, seed):
+        for v in range(samples):
+            idx = even_sample(pts, target_points, rng)
+            cloud = pts[idx] - pts[idx].mean(axis=0)
+            out.append(View(cloud, lab[idx], cat, names, inst, v))
     return out

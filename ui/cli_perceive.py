@@ -17,7 +17,7 @@ from rich.table import Table
 
 from perception.evaluate import EvalPlan, full_evaluation
 from perception.io import write_pcd, write_ply
-from perception.synthetic import CATEGORIES, generate_dataset
+from perception.synthetic import CATEGORIES, generate_complete, generate_dataset
 
 out = Console()
 data_app = typer.Typer(no_args_is_help=True, help="Synthetic data.")
@@ -31,20 +31,31 @@ def synth(
     views: Annotated[int, typer.Option(help="Views per instance.")] = 3,
     seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
     fmt: Annotated[str, typer.Option("--format", help="pcd or ply.")] = "pcd",
+    complete: Annotated[
+        bool,
+        typer.Option(
+            "--complete",
+            help="Whole models sampled evenly over their surface (ShapeNet-style) instead"
+            " of camera views; --views then counts samples per instance.",
+        ),
+    ] = False,
 ) -> None:
-    """Write labelled partial views: DIR/<category>/<instance>_<view>.<fmt> with a
-    per-point ``label`` field (part index) and DIR/parts.json (part names)."""
+    """Write labelled partial views (or, with ``--complete``, whole models):
+    DIR/<category>/<instance>_<view>.<fmt> with a per-point ``label`` field (part
+    index) and DIR/parts.json (part names)."""
     if fmt not in ("pcd", "ply"):
         raise typer.BadParameter("--format must be pcd or ply")
     write = write_pcd if fmt == "pcd" else write_ply
     parts: dict[str, list[str]] = {}
-    for v in generate_dataset(None, per_category, views, seed):
+    make = generate_complete if complete else generate_dataset
+    for v in make(None, per_category, views, seed):
         folder = out_dir / v.category
         folder.mkdir(parents=True, exist_ok=True)
         write(folder / f"{v.instance:03d}_{v.view:02d}.{fmt}", v.points, v.parts)
         parts[v.category] = list(v.part_names)
     (out_dir / "parts.json").write_text(json.dumps(parts, indent=1) + "\n")
-    out.print(f"{len(CATEGORIES)} categories × {per_category} × {views} views → {out_dir}")
+    kind = "complete samples" if complete else "views"
+    out.print(f"{len(CATEGORIES)} categories × {per_category} × {views} {kind} → {out_dir}")
 
 
 @perceive_app.command("eval")
@@ -58,10 +69,21 @@ def evaluate(
     offline_per_category: Annotated[int, typer.Option(help="Offline instances per category.")] = 11,
     dictionary_size: Annotated[int, typer.Option(help="Visual words.")] = 90,
     seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
+    permutations: Annotated[
+        int, typer.Option(help="Teaching orders of the offline CV, averaged (§4.4.2: 10).")
+    ] = 10,
 ) -> None:
     """Offline 10-fold CV, simulated-teacher experiments and latency (thesis §4.4)."""
     plan = EvalPlan(
-        offline_per_category, 3, per_category, views, folds, experiments, dictionary_size, seed
+        offline_per_category,
+        3,
+        per_category,
+        views,
+        folds,
+        experiments,
+        dictionary_size,
+        seed,
+        permutations,
     )
     with Progress(console=out, transient=True) as progress:
         result = full_evaluation(plan, str(plots) if plots else None, progress)
@@ -71,8 +93,13 @@ def evaluate(
 
 
 def print_result(result: dict) -> None:
-    """The offline / open-ended (Table 4.4) tables, ratios against Local-HDP."""
-    table = Table(title="Offline accuracy and open-ended summary (means over experiments)")
+    """Offline accuracy (mean ± std over the permutations of §4.4.2) and the
+    open-ended summary (Table 4.4), ratios against Local-HDP's mean; the latency."""
+    perms = len(result["offline"]["local_hdp"]["per_permutation"])
+    table = Table(
+        title=f"Offline accuracy (mean ± std over {perms} permutations of the CV) "
+        "and open-ended summary (means over experiments)"
+    )
     for col in ("method", "offline acc", "vs local_hdp", "#QCI", "#LC", "AIC", "GCA"):
         table.add_column(col, justify="right")
     ref = result["offline"]["local_hdp"]["accuracy"]
@@ -80,7 +107,7 @@ def print_result(result: dict) -> None:
         oe = result["open_ended"][m]
         table.add_row(
             m,
-            f"{off['accuracy']:.3f}",
+            f"{off['accuracy']:.3f} ± {off['std']:.3f}",
             f"{off['accuracy'] / ref:.2f}×",
             f"{oe['qci']:.0f}",
             f"{oe['lc']:.1f}/{oe['categories']:.0f}",

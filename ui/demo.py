@@ -231,7 +231,10 @@ def demo(
         written = _export(store, names, out_dir)
         out.print(f"exported to [bold]{out_dir}/[/]: {', '.join(written)}")
         out.rule("6. next")
-        out.print(f"open the expert app on this KB: [bold]seewhy ui --kb {store.url}[/]")
+        out.print(
+            "open the expert app on this KB (its See page uses the model above): "
+            f"[bold]SEEWHY_SEE_MODEL={out_dir / 'see-model'} seewhy ui --kb {store.url}[/]"
+        )
         out.print("more: [bold]seewhy kb list[/], [bold]seewhy why c -s GR -F thesis-fig2.1[/], "
                   "[bold]seewhy solve -p EE-PR -f data/examples/fig2_1.apx[/], "
                   "[bold]seewhy see --help[/]")  # fmt: skip

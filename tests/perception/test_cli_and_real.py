@@ -38,6 +38,17 @@ def test_data_synth_writes_labelled_clouds(tmp_path):
     assert set(np.unique(cloud.labels)) <= {0, 1} and len(cloud) > 500
 
 
+def test_data_synth_complete_writes_whole_models(tmp_path):
+    args = ["data", "synth", "--out", str(tmp_path), "--per-category", "1", "--views", "1"]
+    res = runner.invoke(app, [*args, "--complete", "--seed", "3"])
+    assert res.exit_code == 0, res.output
+    assert "complete samples" in res.output
+    cloud = read_cloud(tmp_path / "mug" / "000_00.pcd")
+    # a whole model: both parts present, centred on the origin (no camera frame)
+    assert set(np.unique(cloud.labels)) == {0, 1}
+    assert np.allclose(cloud.points.mean(axis=0), 0.0, atol=1e-4)
+
+
 def test_perceive_eval_json_tiny(tmp_path, monkeypatch):
     import perception.evaluate as ev
 
@@ -63,6 +74,8 @@ def test_perceive_eval_json_tiny(tmp_path, monkeypatch):
             "2",
             "--dictionary-size",
             "20",
+            "--permutations",
+            "2",
             "--plots",
             str(tmp_path),
         ],
@@ -71,6 +84,7 @@ def test_perceive_eval_json_tiny(tmp_path, monkeypatch):
     doc = json.loads(out.read_text())
     methods = {"local_hdp", "bow_nn", "good_nn", "shared_hdp", "local_lda"}
     assert set(doc["offline"]) == methods == set(doc["open_ended"])
+    assert len(doc["offline"]["local_hdp"]["per_permutation"]) == 2
     assert {"lc", "categories", "gca", "aic", "qci"} <= set(doc["open_ended"]["local_hdp"])
     assert (tmp_path / "open_ended.png").stat().st_size > 0
     assert (tmp_path / "confusion_local_hdp.png").stat().st_size > 0

@@ -131,3 +131,25 @@ def test_alternative_scores_rank_like_the_bound(taught: PartSegmenter) -> None:
         ll = other.loglik(counts, labels)
         assert ll.shape == bound.shape and np.all(np.isfinite(ll))
         assert np.mean(ll.argmax(axis=1) == bound.argmax(axis=1)) >= 0.5
+
+
+def test_local_spin_support_changes_only_the_spin_block(tmp_path) -> None:
+    from perception.keypoints import estimate_normals, view_extent
+    from perception.spin_image import spin_images
+
+    view = generate_dataset(["mug"], 1, 1, seed=3)[0]
+    config = PartConfig(spin_support=0.25)
+    whole, local = point_documents(view.points), point_documents(view.points, config)
+    assert np.array_equal(whole.keypoints, local.keypoints)
+    spin = (config.image_width + 1) * (2 * config.image_width + 1)
+    assert np.array_equal(whole.counts[:, spin:], local.counts[:, spin:])
+    assert not np.array_equal(whole.counts[:, :spin], local.counts[:, :spin])
+    # the local block is the spin image of support 0.25 × the view's extent, all normals
+    normals = estimate_normals(view.points, config.normal_k)
+    support = 0.25 * view_extent(view.points)
+    direct = spin_images(view.points, normals, local.keypoints, support, 8, -1.0)
+    assert np.array_equal(local.counts[:, :spin], np.rint(direct * config.quantum))
+    seg = PartSegmenter(config)
+    seg.teach_view(view)
+    seg.save(tmp_path)
+    assert PartSegmenter.load(tmp_path).config == config

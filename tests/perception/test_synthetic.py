@@ -29,3 +29,34 @@ def test_metric_sizes_by_category():
     views = generate_dataset(["table", "spoon"], per_category=2, views=1, seed=0)
     size = {v.category: np.ptp(v.points, axis=0).max() for v in views}
     assert size["table"] > 0.5 > 0.2 > size["spoon"]
+
+
+def test_complete_clouds_cover_the_whole_surface_evenly():
+    from scipy.spatial import cKDTree
+
+    from perception.synthetic import build_object, generate_complete
+
+    views = generate_complete(["mug", "table"], per_category=2, samples=2, seed=3)
+    assert [(v.category, v.instance, v.view) for v in views][:3] == [
+        ("mug", 0, 0),
+        ("mug", 0, 1),
+        ("mug", 1, 0),
+    ]
+    again = generate_complete(["mug", "table"], per_category=2, samples=2, seed=3)
+    assert all(np.array_equal(a.points, b.points) for a, b in zip(views, again, strict=True))
+    for v in views:
+        assert 1500 < len(v.points) <= 2048
+        assert np.allclose(v.points.mean(axis=0), 0.0, atol=1e-9)
+        # every part of the model is present (a whole model, not a view)
+        assert set(np.unique(v.parts)) == set(range(len(v.part_names)))
+    mug = views[0]
+    # the same instance as generate_dataset's: same part names and metric size
+    pts, _, _, names = build_object(
+        "mug", np.random.default_rng([3, int.from_bytes(b"mug".ljust(8, b"\0"), "little"), 0])
+    )
+    assert names == mug.part_names
+    assert np.isclose(np.ptp(pts, axis=0).max(), np.ptp(mug.points, axis=0).max(), rtol=0.05)
+    # even density: nearest-neighbour spacing varies little over the surface
+    d, _ = cKDTree(mug.points).query(mug.points, k=2)
+    spacing = d[:, 1]
+    assert np.percentile(spacing, 90) < 3 * np.median(spacing)

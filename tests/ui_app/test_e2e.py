@@ -277,3 +277,36 @@ def test_imported_bipolar_framework_is_drawn(page, screenshots: Path, tmp_path: 
     )
     _drawn_frame(page, "q2")
     page.screenshot(path=screenshots / "graph-scene.png", full_page=True)
+
+
+def test_see_page_recognises_a_cloud_and_draws_its_parts(
+    page, screenshots: Path, tmp_path: Path, seeded_kb_url: str
+) -> None:
+    """Last in the module: it adds the ``see:aabl`` framework to the shared KB."""
+    from kb.store import KnowledgeBase
+    from perception.io import write_pcd
+    from perception.recognise import Recogniser
+    from perception.synthetic import generate_dataset
+
+    rec = Recogniser()
+    for view in generate_dataset(["mug", "bottle"], 2, 1, seed=0):
+        rec.teach_view(view)
+    held = generate_dataset(["mug", "bottle"], 1, 1, seed=5)
+    view = next(v for v in held if rec.see(v.points).category == v.category)
+    model, cloud = tmp_path / "see-model", tmp_path / "held.pcd"
+    with KnowledgeBase(seeded_kb_url) as kb:
+        rec.save(model, kb)
+    write_pcd(cloud, view.points)
+    _open(page, "See", "See")
+    for label, text in (("Model directory", model), ("Cloud file (PCD, PLY, XYZ)", cloud)):
+        box = page.get_by_label(label)
+        box.fill(str(text))
+        box.press("Enter")
+        _settled(page)
+    page.get_by_role("button", name="Recognise").click()
+    page.get_by_test_id("stAlertContentSuccess").filter(has_text=f"is a {view.category}").wait_for()
+    page.get_by_test_id("stImage").locator("img").wait_for()
+    _settled(page)
+    texts = page.get_by_test_id("stMarkdown").all_inner_texts()
+    assert any(f"{view.category}: it has " in t for t in texts), texts
+    page.screenshot(path=screenshots / "see.png", full_page=True)

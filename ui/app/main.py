@@ -22,6 +22,7 @@ PAGES = (
     ("history.py", "History", ":material/history:"),
     ("export.py", "Export", ":material/swap_vert:"),
     ("regress.py", "Regress", ":material/checklist:"),
+    ("see.py", "See", ":material/visibility:"),
 )
 
 st.set_page_config(page_title="seewhy", page_icon=":material/hub:", layout="wide")

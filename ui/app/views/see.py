@@ -1,0 +1,256 @@
+"""See page: explained object recognition (thesis §6.5.3), as ``seewhy see`` does it.
+
+Pick a trained model (the segmenter directory of ``seewhy see-train`` or
+``seewhy demo``, whose AABL lives in the KB framework ``see:aabl``) and a point
+cloud (a PCD / PLY / XYZ path or an uploaded file); *Recognise* segments it,
+writes its part facts and category to the KB, and shows the category, the
+explanation, the part facts, the category scores and a picture of the parts.
+*Recognised before* lists the objects of the KB with a ``recognised_as`` fact.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import streamlit as st
+
+from kb.errors import KBError, NotFoundError
+from perception.io import read_cloud
+from perception.recognise import FRAMEWORK, Recogniser, Seen
+from perception.render import Drawn, render_segmentations
+from ui.app import session
+
+MODEL_ENV = "SEEWHY_SEE_MODEL"
+DEFAULT_MODEL = "see-model"
+"""As ``seewhy see --model`` (``seewhy demo`` saves into ``<out>/see-model``)."""
+SUFFIXES = ("pcd", "ply", "xyz")
+MIN_POINTS = 10
+"""Fewest points a cloud must have to be segmented."""
+RECOGNISED = "recognised_as"
+
+
+def default_model() -> str:
+    """``$SEEWHY_SEE_MODEL``, else ``see-model`` (the CLI's default)."""
+    return os.environ.get(MODEL_ENV) or DEFAULT_MODEL
+
+
+@dataclass(frozen=True)
+class Cloud:
+    """The points of the chosen cloud, its file name and default object id."""
+
+    points: np.ndarray
+    name: str
+    stem: str
+
+
+@st.cache_resource(max_entries=8, show_spinner="Loading the recogniser…")
+def _recogniser(model: str, url: str, revision: int, stamp: float) -> Recogniser:
+    """One recogniser per model directory and KB, reloaded when the KB's ``see:aabl``
+    framework (``revision``) or the segmenter's ``parts.json`` (``stamp``) changes."""
+    return Recogniser.load(model, session.knowledge_base(url))
+
+
+def load_recogniser(model: str) -> Recogniser | None:
+    """The recogniser of ``model`` and the app's KB, or ``None`` after showing why
+    not (nothing is written to the KB either way)."""
+    where = Path(model).expanduser()
+    header = where / "parts.json"
+    if not where.is_dir():
+        st.error(f"Model directory `{where}` not found.", icon=":material/folder_off:")
+        return None
+    if not header.is_file():
+        st.error(
+            f"`{where}` holds no segmenter model (no `parts.json`): train one with "
+            "`seewhy see-train --model DIR` or `seewhy demo`.",
+            icon=":material/folder_off:",
+        )
+        return None
+    try:
+        revision = session.kb().revision(FRAMEWORK)
+        return _recogniser(str(where.resolve()), session.kb_url(), revision, header.stat().st_mtime)
+    except NotFoundError as exc:
+        st.error(
+            f"The KB holds no recogniser for `{where}` (framework `{FRAMEWORK}`): {exc}. "
+            "Train and save one with `seewhy see-train` or `seewhy demo` on this KB.",
+            icon=":material/block:",
+        )
+    except (OSError, ValueError, KeyError, TypeError, KBError) as exc:
+        st.error(f"Cannot load the model `{where}`: {exc}", icon=":material/block:")
+    return None
+
+
+def _read(path: Path, name: str) -> Cloud | None:
+    try:
+        points = read_cloud(path).points
+    except Exception as exc:  # noqa: BLE001 - the parsers raise many kinds; show, never crash
+        st.error(
+            f"Cannot read the cloud `{name}`: {type(exc).__name__}: {exc}",
+            icon=":material/broken_image:",
+        )
+        return None
+    if len(points) < MIN_POINTS:
+        st.error(
+            f"Cannot read the cloud `{name}`: {len(points)} valid points, at least {MIN_POINTS} "
+            "needed (is it a PCD, PLY or XYZ file?).",
+            icon=":material/broken_image:",
+        )
+        return None
+    return Cloud(points, Path(name).name, Path(name).stem)
+
+
+def read_path(text: str) -> Cloud | None:
+    """The cloud at ``text``, or ``None`` after showing why it cannot be read."""
+    path = Path(text).expanduser()
+    if not path.is_file():
+        st.error(f"Cloud file `{path}` not found.", icon=":material/broken_image:")
+        return None
+    return _read(path, str(path))
+
+
+def read_upload(upload) -> Cloud | None:
+    """The uploaded cloud (written to a temporary file with its suffix, for
+    :func:`perception.io.read_cloud`), or ``None`` after showing why not."""
+    suffix = Path(upload.name).suffix.lower()
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / f"cloud{suffix}"
+        path.write_bytes(upload.getvalue())
+        return _read(path, upload.name)
+
+
+def picture(cloud: Cloud, seen: Seen) -> bytes:
+    """PNG of the segmented parts, one colour per part, titled with the category."""
+    parts = [f"{part} like a {category}" for category, part in seen.segmentation.point_parts()]
+    title = f"{cloud.name}: {seen.category or 'unknown'}"
+    with tempfile.TemporaryDirectory() as tmp:
+        drawn = render_segmentations([Drawn(cloud.points, parts, None, title)], Path(tmp) / "p.png")
+        return drawn.read_bytes()
+
+
+def _escape(text: str) -> str:
+    """``text`` shown literally in markdown (argument names may hold ``_`` or ``*``)."""
+    return re.sub(r"([\\`*_{}\[\]<>#|~])", r"\\\1", text)
+
+
+def show(cloud: Cloud, object_id: str, seen: Seen) -> None:
+    """The answer: category, explanation, part facts, scores and the picture."""
+    if seen.category is None:
+        st.warning(f"`{object_id}`: no category (nothing learned yet).", icon=":material/help:")
+    else:
+        st.success(f"`{object_id}` is a **{seen.category}**.", icon=":material/visibility:")
+    st.subheader("Why")
+    st.markdown(_escape(seen.text))
+    left, right = st.columns([3, 2])
+    with left:
+        st.subheader("Part facts")
+        st.caption(f"Written to the KB as `{object_id} has_part P` and `{object_id}/P like C`.")
+        st.dataframe(
+            [
+                {"part": f.part, "like": f.like, "confidence": f.confidence, "share": f.share}
+                for f in seen.facts
+            ],
+            hide_index=True,
+            width="stretch",
+            column_config={
+                "confidence": st.column_config.NumberColumn(format="%.2f"),
+                "share": st.column_config.NumberColumn(format="%.2f"),
+            },
+        )
+        st.subheader("Category scores")
+        st.caption("Mean best log-likelihood of the keypoints under each category's parts.")
+        st.dataframe(
+            [{"category": c, "score": s} for c, s in seen.scores.items()],
+            hide_index=True,
+            width="stretch",
+            column_config={"score": st.column_config.NumberColumn(format="%.2f")},
+        )
+    with right, st.spinner("Drawing the parts…"):
+        st.image(picture(cloud, seen), caption="Segmented parts", width="stretch")
+
+
+def recognised_before(facts: list[dict]) -> list[dict]:
+    """One row per object with a ``recognised_as`` fact: its latest category and the
+    part facts written by that recognition (the facts after its previous one)."""
+    latest: dict[str, dict] = {}
+    previous: dict[str, int] = {}
+    for f in facts:
+        if f["predicate"] == RECOGNISED:
+            if f["subject"] in latest:
+                previous[f["subject"]] = latest[f["subject"]]["id"]
+            latest[f["subject"]] = f
+    rows = []
+    for obj, last in latest.items():
+        after, upto = previous.get(obj, 0), last["id"]
+        window = [f for f in facts if after < f["id"] < upto]
+        shares = {
+            f["object"]: f["confidence"]
+            for f in window
+            if f["subject"] == obj and f["predicate"] == "has_part"
+        }
+        likes = {
+            f["subject"].removeprefix(f"{obj}/"): f
+            for f in window
+            if f["subject"].startswith(f"{obj}/") and f["predicate"] == "like"
+        }
+        parts = []
+        for part, share in shares.items():
+            like = likes.get(part)
+            text = f"{part} like a {like['object']}" if like else part
+            numbers = [f"share {share:.2f}"] if share is not None else []
+            if like and like["confidence"] is not None:
+                numbers.append(f"confidence {like['confidence']:.2f}")
+            parts.append(f"{text} ({', '.join(numbers)})" if numbers else text)
+        rows.append({"object": obj, "category": last["object"], "parts": "; ".join(parts)})
+    return rows
+
+
+def render() -> None:
+    """Draw the page."""
+    st.title("See")
+    st.caption(
+        "Explained object recognition (thesis §6.5.3): parts → KB facts → AABL category. "
+        f"The model is a segmenter directory plus the KB framework `{FRAMEWORK}` "
+        "(`seewhy see-train`, or `seewhy demo`, which saves into `<out>/see-model`)."
+    )
+    model = st.text_input("Model directory", value=default_model(), key="see_model")
+    origin = st.radio("Cloud", ("Path", "Upload"), horizontal=True, key="see_origin")
+    path, upload = "", None
+    if origin == "Path":
+        path = st.text_input("Cloud file (PCD, PLY, XYZ)", key="see_path").strip()
+    else:
+        upload = st.file_uploader("Cloud file", type=list(SUFFIXES), key="see_upload")
+    object_id = st.text_input(
+        "Object id", key="see_object", placeholder="the file name without its suffix"
+    )
+    # Not disabled while the path is empty: a click that commits a freshly typed
+    # path would otherwise be lost on the disabled button.
+    if st.button("Recognise", type="primary", key="see_run"):
+        if not path and upload is None:
+            st.warning("Give a cloud file first.", icon=":material/info:")
+            cloud = None
+        else:
+            cloud = read_path(path) if upload is None else read_upload(upload)
+        rec = load_recogniser(model.strip()) if cloud is not None else None
+        if cloud is not None and rec is not None:
+            name = object_id.strip() or cloud.stem
+            try:
+                with st.spinner("Segmenting and recognising…"):
+                    seen = rec.see(cloud.points, session.kb(), name)
+            except (ValueError, KBError) as exc:
+                st.error(f"Cannot recognise `{cloud.name}`: {exc}", icon=":material/block:")
+            else:
+                show(cloud, name, seen)
+    st.divider()
+    st.subheader("Recognised before")
+    rows = recognised_before(session.kb().facts())
+    if rows:
+        st.dataframe(rows, hide_index=True, width="stretch")
+    else:
+        st.caption("No object of this KB has been recognised yet.")
+
+
+render()
