@@ -288,3 +288,19 @@ def test_regress_upload_reports_failures_and_malformed_suites(open_page) -> None
     ).run()
     next(b for b in at.button if b.label == "Run").click().run()
     assert "bad.toml:1" in at.error[0].value
+
+
+def test_no_page_draws_a_stray_string() -> None:
+    """Streamlit's "magic" draws every bare string statement of a page script
+    (an attribute docstring, say) except the module docstring; no page has one."""
+    import ast
+
+    views = Path(__file__).resolve().parents[2] / "ui" / "app" / "views"
+    stray = [
+        f"{path.name}:{node.lineno}"
+        for path in sorted(views.glob("*.py"))
+        for node in ast.parse(path.read_text(encoding="utf-8")).body[1:]
+        if isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant)
+    ]
+    assert len(list(views.glob("*.py"))) >= 7
+    assert stray == []

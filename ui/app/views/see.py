@@ -25,12 +25,12 @@ from perception.recognise import FRAMEWORK, Recogniser, Seen
 from perception.render import Drawn, render_segmentations
 from ui.app import session
 
+# Bare strings at module level would be drawn on the page (Streamlit's "magic"),
+# so these constants are documented with comments.
 MODEL_ENV = "SEEWHY_SEE_MODEL"
-DEFAULT_MODEL = "see-model"
-"""As ``seewhy see --model`` (``seewhy demo`` saves into ``<out>/see-model``)."""
+DEFAULT_MODEL = "see-model"  # as `seewhy see --model`; `seewhy demo` saves into <out>/see-model
 SUFFIXES = ("pcd", "ply", "xyz")
-MIN_POINTS = 10
-"""Fewest points a cloud must have to be segmented."""
+MIN_POINTS = 10  # the fewest points a cloud must have to be segmented
 RECOGNISED = "recognised_as"
 
 
