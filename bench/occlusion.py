@@ -52,12 +52,7 @@ from perception.local_hdp import LocalHDP  # noqa: E402
 from perception.parts import PartConfig, PartSegmenter  # noqa: E402
 from perception.peers import NearestNeighbour  # noqa: E402
 from perception.recognise import Recogniser, occlude  # noqa: E402
-from perception.synthetic import (  # noqa: E402
-    CATEGORIES,
-    View,
-    generate_complete,
-    generate_dataset,
-)
+from perception.synthetic import CATEGORIES, CLOUDS, View  # noqa: E402
 
 METHODS = ("parts_aabl", "parts_aabl_local", "local_hdp", "good_nn")
 LOCAL_SUPPORT = 0.25
@@ -127,15 +122,14 @@ def main() -> None:
     ap.add_argument("--categories", default=",".join(CATEGORIES))
     ap.add_argument(
         "--clouds",
-        choices=("views", "complete"),
+        choices=tuple(CLOUDS),
         default="views",
         help="single camera views, or whole models sampled evenly (ShapeNet-style, §6.5)",
     )
     a = ap.parse_args()
     start = time.perf_counter()
     categories = a.categories.split(",")
-    make = generate_dataset if a.clouds == "views" else generate_complete
-    views = make(categories, a.per_category, a.views, seed=a.seed)
+    views = CLOUDS[a.clouds](categories, a.per_category, a.views, seed=a.seed)
     rng = np.random.default_rng(a.seed)
     folds = fold_of(views, a.folds, rng)
     per_fold = []

@@ -56,12 +56,7 @@ from perception.part_teacher import run_part_experiment, summarise  # noqa: E402
 from perception.parts import PartConfig, PartSegmenter, mean_iou, part_iou  # noqa: E402
 from perception.recognise import cleanup  # noqa: E402
 from perception.render import Drawn, render_segmentations  # noqa: E402
-from perception.synthetic import (  # noqa: E402
-    CATEGORIES,
-    View,
-    generate_complete,
-    generate_dataset,
-)
+from perception.synthetic import CATEGORIES, CLOUDS, View  # noqa: E402
 
 console = Console(width=110)
 DEFAULT = PartConfig()
@@ -274,7 +269,7 @@ def main() -> None:
     ap.add_argument("--oe-views", type=int, default=10)
     ap.add_argument("--oe-seed", type=int, default=2)
     ap.add_argument("--patience", type=int, default=100)
-    ap.add_argument("--clouds", choices=("views", "complete"), default="views")
+    ap.add_argument("--clouds", choices=tuple(CLOUDS), default="views")
     ap.add_argument("--voxel", type=float, default=DEFAULT.voxel)
     ap.add_argument(
         "--no-extension",
@@ -285,7 +280,7 @@ def main() -> None:
     a = ap.parse_args()
     base = PartConfig(voxel=a.voxel)
     search = PartConfig(voxel=a.voxel, frame_search=True)
-    make = generate_dataset if a.clouds == "views" else generate_complete
+    make = CLOUDS[a.clouds]
     plots = Path(a.plots)
     plots.mkdir(parents=True, exist_ok=True)
     wall = time.perf_counter()

@@ -30,12 +30,8 @@ class LocalLDAParts(PartSegmenter):
 
     topics: int = 5
 
-    def _model(self, label: Label) -> OnlineLDA:
-        if label not in self.models:
-            seed = self.seed + 7919 * len(self.models)
-            self.models[label] = OnlineLDA(vocab_size(self.config), K=self.topics, seed=seed)
-            self.documents[label] = 0
-        return self.models[label]
+    def _new_model(self, seed: int) -> OnlineLDA:
+        return OnlineLDA(vocab_size(self.config), K=self.topics, seed=seed)
 
     def _learn(self, label: Label, rows: np.ndarray) -> None:
         model = self._model(label)

@@ -235,15 +235,18 @@ class PartSegmenter:
 
     def _model(self, label: Label) -> OnlineHDP:
         if label not in self.models:
-            seed = self.seed + 7919 * len(self.models)
-            self.models[label] = OnlineHDP(
-                vocab_size(self.config),
-                seed=seed,
-                corpus_average=self.corpus_average,
-                **asdict(self.hdp),
-            )
+            self.models[label] = self._new_model(self.seed + 7919 * len(self.models))
             self.documents[label] = 0
         return self.models[label]
+
+    def _new_model(self, seed: int) -> OnlineHDP:
+        """The model of a newly taught label."""
+        return OnlineHDP(
+            vocab_size(self.config),
+            seed=seed,
+            corpus_average=self.corpus_average,
+            **asdict(self.hdp),
+        )
 
     def teach(self, points: np.ndarray, parts: Sequence[str], category: str) -> None:
         """Teach a labelled cloud: ``parts[i]`` names point ``i``'s part. Each

@@ -33,6 +33,13 @@ class Drawn:
     title: str = ""
 
 
+def recognised(points: np.ndarray, seen, name: str) -> Drawn:
+    """A :class:`perception.recognise.Seen` as a drawing: each point labelled
+    ``<part> like a <category>``, titled ``<name>: <category>``."""
+    parts = [f"{part} like a {category}" for category, part in seen.segmentation.point_parts()]
+    return Drawn(points, parts, None, f"{name}: {seen.category or 'unknown'}")
+
+
 def render_segmentations(objects: Sequence[Drawn], path: str | Path, columns: int = 5) -> Path:
     """Draw ``objects`` side by side into the PNG ``path`` and return it."""
     cols = max(1, min(columns, len(objects)))

@@ -420,3 +420,7 @@ def generate_complete(
             cloud = pts[idx] - pts[idx].mean(axis=0)
             out.append(View(cloud, lab[idx], cat, names, inst, v))
     return out
+
+
+CLOUDS = {"views": generate_dataset, "complete": generate_complete}
+"""The two kinds of synthetic cloud by name: camera views or whole models."""

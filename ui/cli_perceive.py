@@ -17,7 +17,7 @@ from rich.table import Table
 
 from perception.evaluate import EvalPlan, full_evaluation
 from perception.io import write_pcd, write_ply
-from perception.synthetic import CATEGORIES, generate_complete, generate_dataset
+from perception.synthetic import CATEGORIES, CLOUDS
 
 out = Console()
 data_app = typer.Typer(no_args_is_help=True, help="Synthetic data.")
@@ -47,8 +47,7 @@ def synth(
         raise typer.BadParameter("--format must be pcd or ply")
     write = write_pcd if fmt == "pcd" else write_ply
     parts: dict[str, list[str]] = {}
-    make = generate_complete if complete else generate_dataset
-    for v in make(None, per_category, views, seed):
+    for v in CLOUDS["complete" if complete else "views"](None, per_category, views, seed):
         folder = out_dir / v.category
         folder.mkdir(parents=True, exist_ok=True)
         write(folder / f"{v.instance:03d}_{v.view:02d}.{fmt}", v.points, v.parts)

@@ -17,7 +17,7 @@ from rich.console import Console
 from kb.store import KnowledgeBase
 from perception.io import read_cloud
 from perception.recognise import Recogniser
-from perception.render import Drawn, render_segmentations
+from perception.render import recognised, render_segmentations
 from perception.synthetic import CATEGORIES, generate_dataset
 from ui.cli_learn import KbUrl
 
@@ -59,9 +59,7 @@ def see(
         seen = Recogniser.load(model, store).see(points, store, object_id or cloud.stem)
     out.print(seen.text)
     if png is not None:
-        parts = [f"{part} like a {category}" for category, part in seen.segmentation.point_parts()]
-        title = f"{cloud.name}: {seen.category or 'unknown'}"
-        drawn = render_segmentations([Drawn(points, parts, None, title)], png)
+        drawn = render_segmentations([recognised(points, seen, cloud.name)], png)
         out.print(f"parts drawn to {drawn}")
 
 

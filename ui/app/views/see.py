@@ -22,7 +22,7 @@ import streamlit as st
 from kb.errors import KBError, NotFoundError
 from perception.io import read_cloud
 from perception.recognise import FRAMEWORK, Recogniser, Seen
-from perception.render import Drawn, render_segmentations
+from perception.render import recognised, render_segmentations
 from ui.app import session
 
 # Bare strings at module level would be drawn on the page (Streamlit's "magic"),
@@ -124,10 +124,10 @@ def read_upload(upload) -> Cloud | None:
 
 def picture(cloud: Cloud, seen: Seen) -> bytes:
     """PNG of the segmented parts, one colour per part, titled with the category."""
-    parts = [f"{part} like a {category}" for category, part in seen.segmentation.point_parts()]
-    title = f"{cloud.name}: {seen.category or 'unknown'}"
     with tempfile.TemporaryDirectory() as tmp:
-        drawn = render_segmentations([Drawn(cloud.points, parts, None, title)], Path(tmp) / "p.png")
+        drawn = render_segmentations(
+            [recognised(cloud.points, seen, cloud.name)], Path(tmp) / "p.png"
+        )
         return drawn.read_bytes()
 
 
