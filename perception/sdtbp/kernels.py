@@ -4,11 +4,14 @@ Every node ``p`` owns a *live label range* ``[lo[p], hi[p]]``.  DT-BP keeps the 
 range ``[0, K-1]`` for ever; SDT-BP shrinks it by dynamic label pruning (§5.3.1), and
 every loop below runs over live ranges only, so pruning saves work (§5.3.4).
 
-Messages are stored per directed edge in CSR order: ``msg[e]`` is the message
-``m_pq`` from ``p`` to ``q = indices[e]`` for ``e`` in ``indptr[p]:indptr[p+1]``;
-``rev[e]`` is the slot of the reverse edge ``q → p``.  Only the entries of ``msg[e]``
-inside the receiver's live range are meaningful; ranges only shrink, so entries
-written once stay valid.
+Storage is *packed*: only the labels a node may still take are kept.  Data costs
+and messages live in flat float32 arrays.  Node ``p`` keeps ``D_p(f)`` at
+``data[doff[p] + f − start[p]]``.  The message ``m_pq`` of directed edge ``e``
+(``p → q = indices[e]``, CSR order, ``rev[e]`` the slot of ``q → p``) keeps
+``m_pq(f)`` at ``msg[moff[e] + f − start[q]]``: a message is stored over its
+*receiver's* labels.  ``start[p]`` is ``lo[p]`` at the last :func:`repack`.  Ranges
+only shrink, so stored entries stay valid.  Repacking after heavy pruning keeps the
+live entries contiguous and small enough to stay in cache.
 """
 
 from __future__ import annotations
@@ -33,6 +36,81 @@ DYNAMIC = 2
 
 
 @njit(cache=True)
+def lower_envelopes(
+    h: np.ndarray, lo_p: int, hi_p: int, m: int, weight: float, env: np.ndarray
+) -> None:
+    """``env[f, j] = min_{g in [lo_p, hi_p]} h[g, j] + weight·|f − g|`` for ``f`` in that range.
+
+    The forward and backward passes of the Felzenszwalb–Huttenlocher distance
+    transform for the linear cost (Algorithm 5.1), restricted to the sender's live
+    range (Algorithm 5.4), run for the first ``m`` columns at once.  Each pass is a
+    recurrence along the labels; interleaving the independent recurrences of a node's
+    ``m`` outgoing messages lets the CPU overlap them (same arithmetic, same result as
+    one message at a time).
+    """
+    for j in range(m):
+        env[lo_p, j] = h[lo_p, j]
+    for f in range(lo_p + 1, hi_p + 1):  # forward pass
+        for j in range(m):
+            env[f, j] = min(h[f, j], env[f - 1, j] + weight)
+    for f in range(hi_p - 1, lo_p - 1, -1):  # backward pass
+        for j in range(m):
+            env[f, j] = min(env[f, j], env[f + 1, j] + weight)
+
+
+@njit(cache=True)
+def write_message(
+    h: np.ndarray,
+    env: np.ndarray,
+    j: int,
+    lo_p: int,
+    hi_p: int,
+    out: np.ndarray,
+    base: int,
+    lo_q: int,
+    hi_q: int,
+    cost: int,
+    weight: float,
+    truncation: float,
+) -> float:
+    """Write message column ``j`` (eq. 5.4) into ``out[base + f]`` for live ``f``; return its min.
+
+    ``env`` holds :func:`lower_envelopes` of ``h`` (unused for POTTS).  Receiver labels
+    outside the sender's live range are reached by the linear extension of the lower
+    envelope from its nearest end.  ``V`` is ``weight·|f_p − f_q|`` (LINEAR, eq. 5.3),
+    ``min(weight·|f_p − f_q|, truncation)`` (TRUNCATED) or ``weight·[f_p ≠ f_q]`` (POTTS).
+    """
+    cap = np.float32(np.inf)
+    if cost != LINEAR:
+        for f in range(lo_p, hi_p + 1):
+            cap = min(cap, h[f, j])
+        cap += weight if cost == POTTS else truncation
+    # receiver labels below, inside and above the sender's live range
+    left_end = min(hi_q, lo_p - 1)
+    mid_lo = max(lo_q, lo_p)
+    mid_hi = min(hi_q, hi_p)
+    right_start = max(lo_q, hi_p + 1)
+    edge_left = cap if cost == POTTS else env[lo_p, j]
+    edge_right = cap if cost == POTTS else env[hi_p, j]
+    slope = np.float32(0.0) if cost == POTTS else weight
+    low = np.float32(np.inf)
+    for f in range(lo_q, left_end + 1):
+        v = min(edge_left + slope * np.float32(lo_p - f), cap)
+        out[base + f] = v
+        low = min(low, v)
+    source = h if cost == POTTS else env
+    for f in range(mid_lo, mid_hi + 1):
+        v = min(source[f, j], cap)
+        out[base + f] = v
+        low = min(low, v)
+    for f in range(right_start, hi_q + 1):
+        v = min(edge_right + slope * np.float32(f - hi_p), cap)
+        out[base + f] = v
+        low = min(low, v)
+    return low
+
+
+@njit(cache=True)
 def send(
     h: np.ndarray,
     lo_p: int,
@@ -43,47 +121,16 @@ def send(
     cost: int,
     weight: float,
     truncation: float,
-    env: np.ndarray,
-) -> int:
-    """Write ``m(f_q) = min_{f_p in [lo_p, hi_p]} h(f_p) + V(f_p, f_q)`` into ``out[lo_q:hi_q+1]``.
+) -> None:
+    """One message ``m(f_q) = min_{f_p in [lo_p, hi_p]} h(f_p) + V(f_p, f_q)`` into ``out``.
 
-    Eq. (5.4) with the Felzenszwalb–Huttenlocher distance transform (Algorithm 5.1)
-    restricted to the sender's live range (Algorithm 5.4): the forward/backward passes
-    run over ``[lo_p, hi_p]`` only; receiver labels outside that range are reached by
-    the linear extension of the lower envelope from its nearest end.  Cost
-    ``O(hi_p - lo_p + hi_q - lo_q)``.  ``V`` is ``weight·|f_p − f_q|`` (LINEAR, eq. 5.3),
-    ``min(weight·|f_p − f_q|, truncation)`` (TRUNCATED) or ``weight·[f_p ≠ f_q]`` (POTTS).
-    ``env`` is a scratch buffer of length ≥ K.  Returns the number of label operations.
+    ``h`` is a vector of length K; cost ``O(hi_p − lo_p + hi_q − lo_q)`` (Algorithm 5.4).
     """
-    hmin = np.inf
-    for f in range(lo_p, hi_p + 1):
-        if h[f] < hmin:
-            hmin = h[f]
-    if cost == POTTS:
-        cap = hmin + weight
-        for f in range(lo_q, hi_q + 1):
-            v = cap
-            if lo_p <= f <= hi_p and h[f] < v:
-                v = h[f]
-            out[f] = v
-        return (hi_p - lo_p + 1) + (hi_q - lo_q + 1)
-    env[lo_p] = h[lo_p]
-    for f in range(lo_p + 1, hi_p + 1):  # forward pass
-        env[f] = min(h[f], env[f - 1] + weight)
-    for f in range(hi_p - 1, lo_p - 1, -1):  # backward pass
-        env[f] = min(env[f], env[f + 1] + weight)
-    cap = hmin + truncation
-    for f in range(lo_q, hi_q + 1):
-        if f < lo_p:
-            v = env[lo_p] + weight * (lo_p - f)
-        elif f > hi_p:
-            v = env[hi_p] + weight * (f - hi_p)
-        else:
-            v = env[f]
-        if cost == TRUNCATED and v > cap:
-            v = cap
-        out[f] = v
-    return 2 * (hi_p - lo_p + 1) + (hi_q - lo_q + 1)
+    column = h.reshape((h.shape[0], 1))
+    env = np.empty_like(column)
+    if cost != POTTS:
+        lower_envelopes(column, lo_p, hi_p, 1, weight, env)
+    write_message(column, env, 0, lo_p, hi_p, out, 0, lo_q, hi_q, cost, weight, truncation)
 
 
 @njit(cache=True)
@@ -93,7 +140,10 @@ def sweep(
     indices: np.ndarray,
     rev: np.ndarray,
     data: np.ndarray,
+    doff: np.ndarray,
     msg: np.ndarray,
+    moff: np.ndarray,
+    start: np.ndarray,
     lo: np.ndarray,
     hi: np.ndarray,
     cost: int,
@@ -105,36 +155,45 @@ def sweep(
     Messages are updated in place, so later nodes already read the new messages of
     earlier ones; with ``order`` = black squares then white squares this is the
     checkerboard schedule of Felzenszwalb–Huttenlocher.  Each message is normalised to
-    minimum 0 over the receiver's live range.  Returns the number of label operations.
+    minimum 0 over the receiver's live range.  Returns the number of label operations
+    (per node: the belief sum, and per message the two passes over the sender's live
+    range plus one over the receiver's).
     """
-    k = data.shape[1]
+    k = 0
+    degree = 1
+    for p in range(len(indptr) - 1):
+        k = max(k, hi[p] + 1)
+        degree = max(degree, indptr[p + 1] - indptr[p])
     total = np.empty(k, dtype=np.float32)
-    h = np.empty(k, dtype=np.float32)
-    env = np.empty(k, dtype=np.float32)
+    h = np.empty((k, degree), dtype=np.float32)
+    env = np.empty_like(h)
     ops = 0
     for p in order:
         a = lo[p]
         b = hi[p]
+        first = indptr[p]
+        m = indptr[p + 1] - first
+        own = doff[p] - start[p]
         for f in range(a, b + 1):
-            total[f] = data[p, f]
-        for e in range(indptr[p], indptr[p + 1]):
-            incoming = msg[rev[e]]
+            total[f] = data[own + f]
+        for j in range(m):
+            incoming = moff[rev[first + j]] - start[p]
             for f in range(a, b + 1):
-                total[f] += incoming[f]
-        for e in range(indptr[p], indptr[p + 1]):
-            q = indices[e]
-            back = msg[rev[e]]
+                total[f] += msg[incoming + f]
+        for j in range(m):
+            back = moff[rev[first + j]] - start[p]
             for f in range(a, b + 1):
-                h[f] = total[f] - back[f]
-            out = msg[e]
-            ops += send(h, a, b, out, lo[q], hi[q], cost, weight, truncation, env)
-            m = np.inf
-            for f in range(lo[q], hi[q] + 1):
-                if out[f] < m:
-                    m = out[f]
-            for f in range(lo[q], hi[q] + 1):
-                out[f] -= m
-        ops += (indptr[p + 1] - indptr[p] + 1) * (b - a + 1)
+                h[f, j] = total[f] - msg[back + f]
+        if cost != POTTS:
+            lower_envelopes(h, a, b, m, weight, env)
+        for j in range(m):
+            q = indices[first + j]
+            base = moff[first + j] - start[q]
+            low = write_message(h, env, j, a, b, msg, base, lo[q], hi[q], cost, weight, truncation)
+            for f in range(base + lo[q], base + hi[q] + 1):
+                msg[f] -= low
+            ops += 2 * (b - a + 1) + (hi[q] - lo[q] + 1)
+        ops += (m + 1) * (b - a + 1)
     return ops
 
 
@@ -143,7 +202,10 @@ def decide_and_prune(
     indptr: np.ndarray,
     rev: np.ndarray,
     data: np.ndarray,
+    doff: np.ndarray,
     msg: np.ndarray,
+    moff: np.ndarray,
+    start: np.ndarray,
     lo: np.ndarray,
     hi: np.ndarray,
     labels: np.ndarray,
@@ -163,18 +225,19 @@ def decide_and_prune(
     (exact when the beliefs are convex, as for linear costs with L1 data; otherwise it
     keeps a few interior labels the thesis would prune).  Returns C.
     """
-    k = data.shape[1]
-    belief = np.empty(k, dtype=np.float32)
+    n = len(indptr) - 1
+    belief = np.empty(hi.max() + 1, dtype=np.float32)
     changes = 0
-    for p in range(data.shape[0]):
+    for p in range(n):
         a = lo[p]
         b = hi[p]
+        own = doff[p] - start[p]
         for f in range(a, b + 1):
-            belief[f] = data[p, f]
+            belief[f] = data[own + f]
         for e in range(indptr[p], indptr[p + 1]):
-            incoming = msg[rev[e]]
+            incoming = moff[rev[e]] - start[p]
             for f in range(a, b + 1):
-                belief[f] += incoming[f]
+                belief[f] += msg[incoming + f]
         best = a
         for f in range(a + 1, b + 1):
             if belief[f] < belief[best]:
@@ -203,3 +266,42 @@ def decide_and_prune(
         lo[p] = a
         hi[p] = b
     return changes
+
+
+@njit(cache=True)
+def repack(
+    indices: np.ndarray,
+    data: np.ndarray,
+    doff: np.ndarray,
+    msg: np.ndarray,
+    moff: np.ndarray,
+    start: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Copy the live entries into fresh packed arrays; ``(data, doff, msg, moff, start)``.
+
+    Node ``p`` keeps ``hi[p] − lo[p] + 1`` data entries and so does every message it
+    receives; the new ``start`` is ``lo``.  Pure storage: no value changes.
+    """
+    n = len(lo)
+    new_doff = np.empty(n, dtype=np.int64)
+    size = 0
+    for p in range(n):
+        new_doff[p] = size
+        size += hi[p] - lo[p] + 1
+    new_data = np.empty(size, dtype=np.float32)
+    for p in range(n):
+        for f in range(lo[p], hi[p] + 1):
+            new_data[new_doff[p] + f - lo[p]] = data[doff[p] + f - start[p]]
+    new_moff = np.empty(len(indices), dtype=np.int64)
+    size = 0
+    for e in range(len(indices)):
+        new_moff[e] = size
+        size += hi[indices[e]] - lo[indices[e]] + 1
+    new_msg = np.empty(size, dtype=np.float32)
+    for e in range(len(indices)):
+        q = indices[e]
+        for f in range(lo[q], hi[q] + 1):
+            new_msg[new_moff[e] + f - lo[q]] = msg[moff[e] + f - start[q]]
+    return new_data, new_doff, new_msg, new_moff, lo.copy()

@@ -15,6 +15,9 @@ Readings chosen where the thesis is loose (documented here once):
   :func:`perception.sdtbp.kernels.decide_and_prune`).  Instead of the thesis' "large
   constant 1000" for pruned labels, the passes simply skip them, which is the same
   min (Algorithm 5.4) without touching them at all.
+* Pruning also shrinks memory: data costs and messages are kept only over live
+  labels, and the store is repacked whenever the live labels fall below half of it
+  (:func:`perception.sdtbp.kernels.repack`; storage only, the run is identical).
 * Normal stopping: C = 0 (no label changed).  Early stopping (Algorithm 5.3): stop
   once C has not fallen below its running minimum for more than β iterations.
 """
@@ -35,6 +38,8 @@ Pruning = Literal["none", "static", "dynamic"]
 
 _COSTS = {"linear": kernels.LINEAR, "truncated": kernels.TRUNCATED, "potts": kernels.POTTS}
 _PRUNING = {"none": kernels.NO_PRUNING, "static": kernels.STATIC, "dynamic": kernels.DYNAMIC}
+# Repack the message store once the live labels fall below 1/REPACK_BELOW of it.
+REPACK_BELOW = 2
 
 
 @dataclass(frozen=True)
@@ -140,7 +145,7 @@ def message(
     out = np.zeros_like(h32)
     kernels.send(
         h32, sender[0], sender[1], out, receiver[0], receiver[1],
-        _COSTS[cost], np.float32(weight), np.float32(truncation), np.empty_like(h32),
+        _COSTS[cost], np.float32(weight), np.float32(truncation),
     )  # fmt: skip
     return out[receiver[0] : receiver[1] + 1]
 
@@ -202,7 +207,14 @@ def belief_propagation(
     """
     data32 = np.ascontiguousarray(data, dtype=np.float32)
     n, k = data32.shape
-    msg = np.zeros((len(graph.indices), k), dtype=np.float32)
+    edges = len(graph.indices)
+    store = (
+        data32.ravel(),
+        np.arange(n, dtype=np.int64) * k,
+        np.zeros(edges * k, dtype=np.float32),
+        np.arange(edges, dtype=np.int64) * k,
+        np.zeros(n, dtype=np.int64),
+    )  # packed (data, doff, msg, moff, start): see perception.sdtbp.kernels
     lo = np.zeros(n, dtype=np.int64)
     hi = np.full(n, k - 1, dtype=np.int64)
     labels = np.full(n, -1, dtype=np.int64)
@@ -215,10 +227,10 @@ def belief_propagation(
     start = time.perf_counter()
     while len(changes) < max_iter:
         ops += kernels.sweep(
-            graph.order, graph.indptr, graph.indices, graph.rev, data32, msg, lo, hi, *args
+            graph.order, graph.indptr, graph.indices, graph.rev, *store, lo, hi, *args
         )
         c = kernels.decide_and_prune(
-            graph.indptr, graph.rev, data32, msg, lo, hi, labels, mode, np.float32(b_conf)
+            graph.indptr, graph.rev, *store, lo, hi, labels, mode, np.float32(b_conf)
         )
         changes.append(int(c))
         if c == 0:
@@ -227,6 +239,8 @@ def belief_propagation(
         if stopper is not None and stopper.update(c):
             stopped_early = True
             break
+        if (hi - lo + 1).sum() * REPACK_BELOW < len(store[0]):
+            store = kernels.repack(graph.indices, *store, lo, hi)
     seconds = time.perf_counter() - start
     return BPResult(
         labels=labels,

@@ -15,8 +15,10 @@ from perception.sdtbp import (
     energy,
     graph_from_edges,
     grid_graph,
+    kernels,
     knn_graph,
     message,
+    solver,
 )
 from perception.sdtbp.exact import exact_convex
 from perception.sdtbp.solver import pairwise_cost
@@ -44,6 +46,44 @@ def test_distance_transform_matches_brute_force(case: tuple) -> None:
     brute = (h[lo_p : hi_p + 1, None] + pairwise_cost(fp, fq, cost, w, t)).min(axis=0)
     got = message(h, (lo_p, hi_p), (lo_q, hi_q), cost, w, t)
     np.testing.assert_allclose(got, brute, rtol=1e-6)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 10), st.integers(1, 5), st.data())
+def test_interleaved_envelopes_match_brute_force(k: int, m: int, data: st.DataObject) -> None:
+    """The m outgoing messages of a node share one interleaved pass (Algorithm 5.1)."""
+    h = np.array(
+        data.draw(st.lists(st.integers(0, 30), min_size=k * m, max_size=k * m)), dtype=np.float32
+    ).reshape(k, m)
+    lo = data.draw(st.integers(0, k - 1))
+    hi = data.draw(st.integers(lo, k - 1))
+    env = np.full_like(h, np.nan)
+    kernels.lower_envelopes(h, lo, hi, m, np.float32(1.5), env)
+    f = np.arange(lo, hi + 1)
+    brute = (h[lo : hi + 1, None, :] + 1.5 * np.abs(f[:, None] - f[None, :])[:, :, None]).min(0)
+    np.testing.assert_allclose(env[lo : hi + 1], brute, rtol=1e-6)
+
+
+def test_repacking_the_message_store_changes_nothing(monkeypatch, inpainting: tuple) -> None:
+    """Packed storage is storage only: the same run with and without repacking."""
+    data, graph, _ = inpainting
+    calls = []
+    real_repack = kernels.repack
+
+    def counted_repack(*args):
+        calls.append(len(args[1]))
+        return real_repack(*args)
+
+    monkeypatch.setattr(kernels, "repack", counted_repack)
+    packed = belief_propagation(data, graph, pruning="dynamic", beta=30)
+    assert len(calls) >= 2 and calls[1] < calls[0]  # repacked, and the store shrank
+    monkeypatch.setattr(solver, "REPACK_BELOW", np.inf)  # never repack
+    calls.clear()
+    unpacked = belief_propagation(data, graph, pruning="dynamic", beta=30)
+    assert not calls
+    assert packed.changes == unpacked.changes
+    assert np.array_equal(packed.labels, unpacked.labels)
+    assert np.array_equal(packed.live, unpacked.live)
 
 
 def brute_force_minimum(data: np.ndarray, graph, cost: str, w: float, t: float) -> float:
