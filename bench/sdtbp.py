@@ -1,15 +1,18 @@
-"""SDT-BP bench (thesis §5.4, Table 5.1): inpainting + denoising of scikit-image's ``camera``.
+"""SDT-BP bench (thesis §5.4, Table 5.1): inpainting + denoising of a scikit-image picture.
 
-Problem: ``camera`` downscaled to ``--size``², ``--labels`` grey levels, a missing
+Problem: ``--image`` (``camera`` by default; ``astronaut`` and ``chelsea`` are the
+other two case studies, like the thesis's three; colour pictures are turned grey and
+cropped to their central square) downscaled to ``--size``², ``--labels`` grey levels, a missing
 rectangle (centre, a quarter of each side) and 5 % salt-and-pepper noise; data cost
 ``|f − I_p|`` on known pixels, 0 in the hole; linear smoothness ``s = 1`` (untruncated,
 so the energy is convex and PyMaxflow's per-level min-cuts give the exact optimum).
 Runs DT-BP (normal stopping, max 400 iterations), DT-BP with β = 30 early stopping,
 SDT-BP with static B_conf = 80 and with dynamic B_conf = B_max/3 (both with β = 30),
-and the exact solve; prints time, iterations, energy, gap to the optimum and the
-thesis "acceleration" ``1 − t / t_DT-BP``; writes JSON and PNGs (Fig. 5.3 style).
+and the exact solve; prints time, iterations, energy, gap to the optimum, the
+thesis "acceleration" ``1 − t / t_DT-BP`` and the time ratio to the exact solve;
+writes JSON and PNGs (Fig. 5.3 style).
 
-    python bench/sdtbp.py --json bench/sdtbp.json [--size 128] [--labels 256]
+    python bench/sdtbp.py --json bench/sdtbp.json [--image camera] [--size 128] [--labels 256]
 """
 
 from __future__ import annotations
@@ -26,7 +29,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
-from skimage.data import camera  # noqa: E402
+from skimage import data as pictures  # noqa: E402
+from skimage.color import rgb2gray  # noqa: E402
 from skimage.transform import resize  # noqa: E402
 
 # Run as a script, bench/ comes first on sys.path and bench/perception.py would shadow
@@ -38,14 +42,26 @@ from perception.sdtbp import belief_propagation, energy, grid_graph, warm_up  # 
 from perception.sdtbp.exact import exact_convex  # noqa: E402
 
 BETA = 30
+IMAGES = ("camera", "astronaut", "chelsea")
+
+
+def grey_square(image: str) -> np.ndarray:
+    """The scikit-image picture ``image`` in grey levels 0–255, central square crop."""
+    picture = getattr(pictures, image)()
+    if picture.ndim == 3:
+        picture = rgb2gray(picture) * 255.0
+    h, w = picture.shape
+    side = min(h, w)
+    top, left = (h - side) // 2, (w - side) // 2
+    return picture[top : top + side, left : left + side].astype(float)
 
 
 def make_problem(
-    size: int, labels: int, seed: int = 0
+    size: int, labels: int, seed: int = 0, image: str = "camera"
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Return ``(clean, observed, hole)`` images in ``[0, labels)``; ``hole`` is boolean."""
     rng = np.random.default_rng(seed)
-    clean = resize(camera(), (size, size), anti_aliasing=True, preserve_range=True)
+    clean = resize(grey_square(image), (size, size), anti_aliasing=True, preserve_range=True)
     clean = np.rint(clean * (labels - 1) / 255.0).astype(np.int64)
     observed = clean.copy()
     noise = rng.random(clean.shape)
@@ -63,7 +79,9 @@ def data_cost(observed: np.ndarray, hole: np.ndarray, labels: int) -> np.ndarray
     return d
 
 
-def save_figures(images: dict[str, np.ndarray], pruned: np.ndarray, labels: int) -> None:
+def save_figures(
+    image: str, images: dict[str, np.ndarray], pruned: np.ndarray, labels: int
+) -> None:
     """Input / results / optimum panels and the SDT-BP pruning map (Fig. 5.3)."""
     fig, axes = plt.subplots(1, len(images) + 1, figsize=(3 * (len(images) + 1), 3.2))
     for ax, (name, img) in zip(axes, images.items(), strict=False):
@@ -74,18 +92,19 @@ def save_figures(images: dict[str, np.ndarray], pruned: np.ndarray, labels: int)
     for ax in axes:
         ax.axis("off")
     fig.tight_layout()
-    fig.savefig(OUT / "sdtbp_camera.png", dpi=80)
+    fig.savefig(OUT / f"sdtbp_{image}.png", dpi=80)
     plt.close(fig)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", type=Path, required=True)
+    parser.add_argument("--image", choices=IMAGES, default="camera")
     parser.add_argument("--size", type=int, default=128)
     parser.add_argument("--labels", type=int, default=256)
     args = parser.parse_args()
 
-    _, observed, hole = make_problem(args.size, args.labels)
+    _, observed, hole = make_problem(args.size, args.labels, image=args.image)
     data = data_cost(observed, hole, args.labels)
     graph = grid_graph(args.size, args.size)
     warm_up()
@@ -104,13 +123,21 @@ def main() -> None:
     }
     result["maxflow"] = {"seconds": opt_seconds, "iterations": args.labels - 1, "energy": optimum}
     result["optimum_energy"] = optimum
-    result["problem"] = {"size": args.size, "labels": args.labels, "beta": BETA, "s": 1.0}
+    result["problem"] = {
+        "image": args.image,
+        "size": args.size,
+        "labels": args.labels,
+        "beta": BETA,
+        "s": 1.0,
+    }
     args.json.write_text(json.dumps(result, indent=2) + "\n")
 
     base = runs["dtbp"]
-    table = Table(title=f"SDT-BP on camera {args.size}² × {args.labels} labels (s = 1, linear)")
+    table = Table(
+        title=f"SDT-BP on {args.image} {args.size}² × {args.labels} labels (s = 1, linear)"
+    )
     for col in ["method", "seconds", "iter", "stop", "energy", "gap to opt", "ΔE vs DT-BP",
-                "accel. vs DT-BP", "accel. vs DT-BP β", "label ops"]:  # fmt: skip
+                "accel. vs DT-BP", "accel. vs DT-BP β", "time / maxflow", "label ops"]:  # fmt: skip
         table.add_column(col, justify="right")
     for name, r in runs.items():
         stop = "converged" if r.converged else "β" if r.stopped_early else "max iter"
@@ -120,17 +147,19 @@ def main() -> None:
             f"{100 * (r.energy / base.energy - 1):+.2f} %",
             f"{100 * (1 - r.seconds / base.seconds):.2f} %",
             f"{100 * (1 - r.seconds / runs['dtbp_beta'].seconds):.2f} %",
+            f"{r.seconds / opt_seconds:.2f}×",
             f"{r.label_ops:.3g}",
         )  # fmt: skip
     table.add_row("maxflow", f"{opt_seconds:.3f}", str(args.labels - 1), "exact",
                   f"{optimum:.0f}", "+0.00 %", f"{100 * (optimum / base.energy - 1):+.2f} %",
-                  f"{100 * (1 - opt_seconds / base.seconds):.2f} %", "", "")  # fmt: skip
+                  f"{100 * (1 - opt_seconds / base.seconds):.2f} %", "", "1.00×", "")  # fmt: skip
     Console(width=170).print(table)
 
     shape = (args.size, args.size)
     shown = observed.astype(float)
     shown[hole] = np.nan
     save_figures(
+        args.image,
         {
             "input (hole + salt & pepper)": shown,
             "DT-BP": runs["dtbp"].labels.reshape(shape),

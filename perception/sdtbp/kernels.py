@@ -134,16 +134,27 @@ def send(
 
 
 @njit(cache=True)
+def belief_sum(
+    indptr: np.ndarray, rev: np.ndarray, store: tuple, p: int, a: int, b: int, out: np.ndarray
+) -> None:
+    """``out[f] = D_p(f) + Σ_q m_qp(f)`` for ``f ∈ [a, b]``: the belief of eq. (5.5)."""
+    data, doff, msg, moff, start = store
+    own = doff[p] - start[p]
+    for f in range(a, b + 1):
+        out[f] = data[own + f]
+    for e in range(indptr[p], indptr[p + 1]):
+        incoming = moff[rev[e]] - start[p]
+        for f in range(a, b + 1):
+            out[f] += msg[incoming + f]
+
+
+@njit(cache=True)
 def sweep(
     order: np.ndarray,
     indptr: np.ndarray,
     indices: np.ndarray,
     rev: np.ndarray,
-    data: np.ndarray,
-    doff: np.ndarray,
-    msg: np.ndarray,
-    moff: np.ndarray,
-    start: np.ndarray,
+    store: tuple,
     lo: np.ndarray,
     hi: np.ndarray,
     cost: int,
@@ -159,6 +170,7 @@ def sweep(
     (per node: the belief sum, and per message the two passes over the sender's live
     range plus one over the receiver's).
     """
+    _, _, msg, moff, start = store
     k = 0
     degree = 1
     for p in range(len(indptr) - 1):
@@ -173,13 +185,7 @@ def sweep(
         b = hi[p]
         first = indptr[p]
         m = indptr[p + 1] - first
-        own = doff[p] - start[p]
-        for f in range(a, b + 1):
-            total[f] = data[own + f]
-        for j in range(m):
-            incoming = moff[rev[first + j]] - start[p]
-            for f in range(a, b + 1):
-                total[f] += msg[incoming + f]
+        belief_sum(indptr, rev, store, p, a, b, total)
         for j in range(m):
             back = moff[rev[first + j]] - start[p]
             for f in range(a, b + 1):
@@ -201,11 +207,7 @@ def sweep(
 def decide_and_prune(
     indptr: np.ndarray,
     rev: np.ndarray,
-    data: np.ndarray,
-    doff: np.ndarray,
-    msg: np.ndarray,
-    moff: np.ndarray,
-    start: np.ndarray,
+    store: tuple,
     lo: np.ndarray,
     hi: np.ndarray,
     labels: np.ndarray,
@@ -231,13 +233,7 @@ def decide_and_prune(
     for p in range(n):
         a = lo[p]
         b = hi[p]
-        own = doff[p] - start[p]
-        for f in range(a, b + 1):
-            belief[f] = data[own + f]
-        for e in range(indptr[p], indptr[p + 1]):
-            incoming = moff[rev[e]] - start[p]
-            for f in range(a, b + 1):
-                belief[f] += msg[incoming + f]
+        belief_sum(indptr, rev, store, p, a, b, belief)
         best = a
         for f in range(a + 1, b + 1):
             if belief[f] < belief[best]:
@@ -269,21 +265,13 @@ def decide_and_prune(
 
 
 @njit(cache=True)
-def repack(
-    indices: np.ndarray,
-    data: np.ndarray,
-    doff: np.ndarray,
-    msg: np.ndarray,
-    moff: np.ndarray,
-    start: np.ndarray,
-    lo: np.ndarray,
-    hi: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Copy the live entries into fresh packed arrays; ``(data, doff, msg, moff, start)``.
+def repack(indices: np.ndarray, store: tuple, lo: np.ndarray, hi: np.ndarray) -> tuple:
+    """Copy the live entries into a fresh packed ``store`` ``(data, doff, msg, moff, start)``.
 
     Node ``p`` keeps ``hi[p] − lo[p] + 1`` data entries and so does every message it
     receives; the new ``start`` is ``lo``.  Pure storage: no value changes.
     """
+    data, doff, msg, moff, start = store
     n = len(lo)
     new_doff = np.empty(n, dtype=np.int64)
     size = 0

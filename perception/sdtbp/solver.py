@@ -227,10 +227,10 @@ def belief_propagation(
     start = time.perf_counter()
     while len(changes) < max_iter:
         ops += kernels.sweep(
-            graph.order, graph.indptr, graph.indices, graph.rev, *store, lo, hi, *args
+            graph.order, graph.indptr, graph.indices, graph.rev, store, lo, hi, *args
         )
         c = kernels.decide_and_prune(
-            graph.indptr, graph.rev, *store, lo, hi, labels, mode, np.float32(b_conf)
+            graph.indptr, graph.rev, store, lo, hi, labels, mode, np.float32(b_conf)
         )
         changes.append(int(c))
         if c == 0:
@@ -240,7 +240,7 @@ def belief_propagation(
             stopped_early = True
             break
         if (hi - lo + 1).sum() * REPACK_BELOW < len(store[0]):
-            store = kernels.repack(graph.indices, *store, lo, hi)
+            store = kernels.repack(graph.indices, store, lo, hi)
     seconds = time.perf_counter() - start
     return BPResult(
         labels=labels,

@@ -71,7 +71,7 @@ def test_repacking_the_message_store_changes_nothing(monkeypatch, inpainting: tu
     real_repack = kernels.repack
 
     def counted_repack(*args):
-        calls.append(len(args[1]))
+        calls.append(len(args[1][0]))
         return real_repack(*args)
 
     monkeypatch.setattr(kernels, "repack", counted_repack)
