@@ -293,7 +293,11 @@ def main() -> None:
         lda = offline(splits, progress, base, LocalLDAParts)[0]
         oe = open_ended(oe_views, a.experiments, a.patience, progress, base)
         oe_lda = open_ended(oe_views, a.experiments, a.patience, progress, base, LocalLDAParts)
-        oe_ext = open_ended(oe_views, a.experiments, a.patience, progress, search) if ext else None
+        oe_ext = (
+            open_ended(oe_views, a.experiments, a.patience, progress, search)
+            if a.extension
+            else None
+        )
         cur = curve(splits, [1, 2, 4, 0], a.seed, progress, base)
     files = [*_render(shown, plots), _plot_curve(cur, plots)]
 

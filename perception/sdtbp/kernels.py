@@ -171,11 +171,8 @@ def sweep(
     range plus one over the receiver's).
     """
     _, _, msg, moff, start = store
-    k = 0
-    degree = 1
-    for p in range(len(indptr) - 1):
-        k = max(k, hi[p] + 1)
-        degree = max(degree, indptr[p + 1] - indptr[p])
+    k = hi.max() + 1
+    degree = max(1, (indptr[1:] - indptr[:-1]).max())
     total = np.empty(k, dtype=np.float32)
     h = np.empty((k, degree), dtype=np.float32)
     env = np.empty_like(h)
