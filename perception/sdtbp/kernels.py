@@ -36,78 +36,105 @@ DYNAMIC = 2
 
 
 @njit(cache=True)
-def lower_envelopes(
-    h: np.ndarray, lo_p: int, hi_p: int, m: int, weight: float, env: np.ndarray
+def outgoing_envelopes(
+    total: np.ndarray,
+    msg: np.ndarray,
+    backs: np.ndarray,
+    h: np.ndarray,
+    j0: int,
+    a: int,
+    b: int,
+    weight: float,
+    envelope: bool,
+    lows: np.ndarray,
 ) -> None:
-    """``env[f, j] = min_{g in [lo_p, hi_p]} h[g, j] + weight·|f − g|`` for ``f`` in that range.
+    """Rows ``j0 … j0+3`` of ``h``: ``h_pq`` of eq. (5.2) and its lower envelope, four at once.
 
-    The forward and backward passes of the Felzenszwalb–Huttenlocher distance
-    transform for the linear cost (Algorithm 5.1), restricted to the sender's live
-    range (Algorithm 5.4), run for the first ``m`` columns at once.  Each pass is a
-    recurrence along the labels; interleaving the independent recurrences of a node's
-    ``m`` outgoing messages lets the CPU overlap them (same arithmetic, same result as
-    one message at a time).
+    ``total`` is the belief of ``p`` over its live range ``[a, b]`` (``total[0]`` is label
+    ``a``) and ``backs[j]`` the offset in ``msg`` of ``m_qp`` for the ``j``-th neighbour
+    ``q``, so ``h_pq(f) = total(f) − m_qp(f)`` = ``D_p(f) + Σ_{s≠q} m_sp(f)``.  With
+    ``envelope`` (linear and truncated-linear costs) the row is then overwritten in place
+    by ``min_{g ∈ [a, b]} h_pq(g) + weight·|f − g|``: the forward and backward passes of
+    the Felzenszwalb–Huttenlocher distance transform (Algorithm 5.1), restricted to the
+    sender's live range (Algorithm 5.4).  The four recurrences run interleaved with their
+    running values in registers, so the CPU overlaps them; the arithmetic is the
+    thesis's ``min(h(f), env(f ∓ 1) + s)``, one message at a time or four.
+    ``lows[j] = min_f h_pq(f)``, which is also the minimum of the envelope (the forward
+    pass only ever raises values).  Rows beyond the node's degree get throw-away work.
     """
-    for j in range(m):
-        env[lo_p, j] = h[lo_p, j]
-    for f in range(lo_p + 1, hi_p + 1):  # forward pass
-        for j in range(m):
-            env[f, j] = min(h[f, j], env[f - 1, j] + weight)
-    for f in range(hi_p - 1, lo_p - 1, -1):  # backward pass
-        for j in range(m):
-            env[f, j] = min(env[f, j], env[f + 1, j] + weight)
+    h0, h1, h2, h3 = h[j0], h[j0 + 1], h[j0 + 2], h[j0 + 3]
+    size = b - a + 1
+    m0 = msg[backs[j0] + a : backs[j0] + a + size]
+    m1 = msg[backs[j0 + 1] + a : backs[j0 + 1] + a + size]
+    m2 = msg[backs[j0 + 2] + a : backs[j0 + 2] + a + size]
+    m3 = msg[backs[j0 + 3] + a : backs[j0 + 3] + a + size]
+    x = total[0]
+    r0, r1, r2, r3 = x - m0[0], x - m1[0], x - m2[0], x - m3[0]
+    l0, l1, l2, l3 = r0, r1, r2, r3
+    h0[a], h1[a], h2[a], h3[a] = r0, r1, r2, r3
+    # h_pq, and with the envelope its forward pass: r = min(h(f), r + s)
+    step = weight if envelope else np.float32(np.inf)
+    for i in range(1, size):
+        x = total[i]
+        r0 = min(x - m0[i], r0 + step)
+        r1 = min(x - m1[i], r1 + step)
+        r2 = min(x - m2[i], r2 + step)
+        r3 = min(x - m3[i], r3 + step)
+        l0, l1, l2, l3 = min(l0, r0), min(l1, r1), min(l2, r2), min(l3, r3)
+        h0[a + i], h1[a + i], h2[a + i], h3[a + i] = r0, r1, r2, r3
+    if envelope:  # backward pass
+        for f in range(b - 1, a - 1, -1):
+            r0 = min(h0[f], r0 + weight)
+            r1 = min(h1[f], r1 + weight)
+            r2 = min(h2[f], r2 + weight)
+            r3 = min(h3[f], r3 + weight)
+            h0[f], h1[f], h2[f], h3[f] = r0, r1, r2, r3
+    lows[j0], lows[j0 + 1], lows[j0 + 2], lows[j0 + 3] = l0, l1, l2, l3
 
 
 @njit(cache=True)
 def write_message(
-    h: np.ndarray,
-    env: np.ndarray,
-    j: int,
-    lo_p: int,
-    hi_p: int,
+    row: np.ndarray,
+    a: int,
+    b: int,
+    low: float,
+    shift: float,
     out: np.ndarray,
-    base: int,
     lo_q: int,
     hi_q: int,
     cost: int,
     weight: float,
     truncation: float,
-) -> float:
-    """Write message column ``j`` (eq. 5.4) into ``out[base + f]`` for live ``f``; return its min.
+) -> None:
+    """``out[f − lo_q] = m_pq(f) − shift`` for the receiver's live ``f ∈ [lo_q, hi_q]`` (eq. 5.4).
 
-    ``env`` holds :func:`lower_envelopes` of ``h`` (unused for POTTS).  Receiver labels
-    outside the sender's live range are reached by the linear extension of the lower
-    envelope from its nearest end.  ``V`` is ``weight·|f_p − f_q|`` (LINEAR, eq. 5.3),
-    ``min(weight·|f_p − f_q|, truncation)`` (TRUNCATED) or ``weight·[f_p ≠ f_q]`` (POTTS).
+    ``row`` holds the lower envelope of ``h_pq`` on the sender's live range ``[a, b]``
+    (:func:`outgoing_envelopes`; plain ``h_pq`` for POTTS) and ``low = min h_pq``.
+    Receiver labels outside the sender's live range are reached by the linear extension
+    of the envelope from its nearest end.  ``V`` is ``weight·|f_p − f_q|`` (LINEAR,
+    eq. 5.3), ``min(weight·|f_p − f_q|, truncation)`` (TRUNCATED) or
+    ``weight·[f_p ≠ f_q]`` (POTTS); the last two cap the message at ``low + truncation``
+    and ``low + weight``.
     """
     cap = np.float32(np.inf)
     if cost != LINEAR:
-        for f in range(lo_p, hi_p + 1):
-            cap = min(cap, h[f, j])
-        cap += weight if cost == POTTS else truncation
-    # receiver labels below, inside and above the sender's live range
-    left_end = min(hi_q, lo_p - 1)
-    mid_lo = max(lo_q, lo_p)
-    mid_hi = min(hi_q, hi_p)
-    right_start = max(lo_q, hi_p + 1)
-    edge_left = cap if cost == POTTS else env[lo_p, j]
-    edge_right = cap if cost == POTTS else env[hi_p, j]
+        cap = low + (weight if cost == POTTS else truncation)
+    left_end = min(hi_q, a - 1)
+    mid_lo = max(lo_q, a)
+    mid_hi = min(hi_q, b)
+    right_start = max(lo_q, b + 1)
+    edge_left = cap if cost == POTTS else row[a]
+    edge_right = cap if cost == POTTS else row[b]
     slope = np.float32(0.0) if cost == POTTS else weight
-    low = np.float32(np.inf)
-    for f in range(lo_q, left_end + 1):
-        v = min(edge_left + slope * np.float32(lo_p - f), cap)
-        out[base + f] = v
-        low = min(low, v)
-    source = h if cost == POTTS else env
-    for f in range(mid_lo, mid_hi + 1):
-        v = min(source[f, j], cap)
-        out[base + f] = v
-        low = min(low, v)
-    for f in range(right_start, hi_q + 1):
-        v = min(edge_right + slope * np.float32(f - hi_p), cap)
-        out[base + f] = v
-        low = min(low, v)
-    return low
+    for f in range(lo_q, left_end + 1):  # receiver labels below the sender's range
+        out[f - lo_q] = min(edge_left + slope * np.float32(a - f), cap) - shift
+    if mid_lo <= mid_hi:
+        source = row[mid_lo : mid_hi + 1]
+        target = out[mid_lo - lo_q : mid_hi - lo_q + 1]
+        for i in range(len(source)):
+            target[i] = min(source[i], cap) - shift
+    for f in range(right_start, hi_q + 1):  # and above it
+        out[f - lo_q] = min(edge_right + slope * np.float32(f - b), cap) - shift
 
 
 @njit(cache=True)
@@ -126,11 +153,18 @@ def send(
 
     ``h`` is a vector of length K; cost ``O(hi_p − lo_p + hi_q − lo_q)`` (Algorithm 5.4).
     """
-    column = h.reshape((h.shape[0], 1))
-    env = np.empty_like(column)
-    if cost != POTTS:
-        lower_envelopes(column, lo_p, hi_p, 1, weight, env)
-    write_message(column, env, 0, lo_p, hi_p, out, 0, lo_q, hi_q, cost, weight, truncation)
+    k = h.shape[0]
+    rows = np.empty((4, k), dtype=np.float32)
+    lows = np.empty(4, dtype=np.float32)
+    no_messages = np.zeros(k, dtype=np.float32)
+    backs = np.zeros(4, dtype=np.int64)
+    outgoing_envelopes(
+        h[lo_p : hi_p + 1], no_messages, backs, rows, 0, lo_p, hi_p, weight, cost != POTTS, lows
+    )
+    write_message(
+        rows[0], lo_p, hi_p, lows[0], np.float32(0.0), out[lo_q : hi_q + 1], lo_q, hi_q,
+        cost, weight, truncation,
+    )  # fmt: skip
 
 
 @njit(cache=True)
@@ -139,13 +173,15 @@ def belief_sum(
 ) -> None:
     """``out[f] = D_p(f) + Σ_q m_qp(f)`` for ``f ∈ [a, b]``: the belief of eq. (5.5)."""
     data, doff, msg, moff, start = store
-    own = doff[p] - start[p]
-    for f in range(a, b + 1):
-        out[f] = data[own + f]
+    live = out[a : b + 1]
+    own = data[doff[p] - start[p] + a : doff[p] - start[p] + b + 1]
+    for i in range(len(live)):
+        live[i] = own[i]
     for e in range(indptr[p], indptr[p + 1]):
-        incoming = moff[rev[e]] - start[p]
-        for f in range(a, b + 1):
-            out[f] += msg[incoming + f]
+        first = moff[rev[e]] - start[p] + a
+        incoming = msg[first : first + len(live)]
+        for i in range(len(live)):
+            live[i] += incoming[i]
 
 
 @njit(cache=True)
@@ -165,17 +201,20 @@ def sweep(
 
     Messages are updated in place, so later nodes already read the new messages of
     earlier ones; with ``order`` = black squares then white squares this is the
-    checkerboard schedule of Felzenszwalb–Huttenlocher.  Each message is normalised to
-    minimum 0 over the receiver's live range.  Returns the number of label operations
-    (per node: the belief sum, and per message the two passes over the sender's live
-    range plus one over the receiver's).
+    checkerboard schedule of Felzenszwalb–Huttenlocher.  Each message ``m_pq`` is
+    normalised by ``min h_pq``, its minimum over all labels when nothing is pruned
+    (messages are defined up to a constant; this one costs no extra pass).  Returns the
+    number of label operations (per node: the belief sum, and per message the two
+    passes over the sender's live range plus one over the receiver's).
     """
     _, _, msg, moff, start = store
     k = hi.max() + 1
     degree = max(1, (indptr[1:] - indptr[:-1]).max())
+    rows = (degree + 3) // 4 * 4  # outgoing_envelopes fills rows four at a time
     total = np.empty(k, dtype=np.float32)
-    h = np.empty((k, degree), dtype=np.float32)
-    env = np.empty_like(h)
+    h = np.empty((rows, k), dtype=np.float32)
+    backs = np.empty(rows, dtype=np.int64)
+    lows = np.empty(rows, dtype=np.float32)
     ops = 0
     for p in order:
         a = lo[p]
@@ -183,20 +222,21 @@ def sweep(
         first = indptr[p]
         m = indptr[p + 1] - first
         belief_sum(indptr, rev, store, p, a, b, total)
-        for j in range(m):
-            back = moff[rev[first + j]] - start[p]
-            for f in range(a, b + 1):
-                h[f, j] = total[f] - msg[back + f]
-        if cost != POTTS:
-            lower_envelopes(h, a, b, m, weight, env)
+        ops += (m + 1) * (b - a + 1)
+        if m == 0:
+            continue
+        for j in range(rows):
+            backs[j] = moff[rev[first + min(j, m - 1)]] - start[p]
+        for j0 in range(0, m, 4):
+            outgoing_envelopes(
+                total[a : b + 1], msg, backs, h, j0, a, b, weight, cost != POTTS, lows
+            )
         for j in range(m):
             q = indices[first + j]
             base = moff[first + j] - start[q]
-            low = write_message(h, env, j, a, b, msg, base, lo[q], hi[q], cost, weight, truncation)
-            for f in range(base + lo[q], base + hi[q] + 1):
-                msg[f] -= low
+            out = msg[base + lo[q] : base + hi[q] + 1]
+            write_message(h[j], a, b, lows[j], lows[j], out, lo[q], hi[q], cost, weight, truncation)
             ops += 2 * (b - a + 1) + (hi[q] - lo[q] + 1)
-        ops += (m + 1) * (b - a + 1)
     return ops
 
 
@@ -231,26 +271,27 @@ def decide_and_prune(
         a = lo[p]
         b = hi[p]
         belief_sum(indptr, rev, store, p, a, b, belief)
-        best = a
-        for f in range(a + 1, b + 1):
-            if belief[f] < belief[best]:
-                best = f
+        live = belief[a : b + 1]
+        best = 0
+        top = live[0]
+        for i in range(1, len(live)):
+            if live[i] < live[best]:
+                best = i
+            top = max(top, live[i])
+        best += a
         if labels[p] != best:
             changes += 1
             labels[p] = best
         if mode == NO_PRUNING or a == b:
             continue
         bmin = belief[best]
-        bmax = 0.0
-        for f in range(a, b + 1):
-            bmax = max(bmax, belief[f] - bmin)
+        bmax = top - bmin  # = max b_rel: x ↦ x − bmin is monotone in floating point
         if bmax <= 0.0:
             continue
         b_conf = b_conf_static if mode == STATIC else bmax / 3.0
         count = 0
-        for f in range(a, b + 1):
-            if belief[f] - bmin < b_conf:
-                count += 1
+        for i in range(len(live)):
+            count += live[i] - bmin < b_conf
         b_prune = b_conf + (bmax - b_conf) * (count - 1) / (b - a)
         while belief[a] - bmin > b_prune:
             a += 1
@@ -262,6 +303,15 @@ def decide_and_prune(
 
 
 @njit(cache=True)
+def copy_run(source: np.ndarray, first: int, target: np.ndarray, at: int, size: int) -> None:
+    """``target[at : at + size] = source[first : first + size]``, compiled."""
+    src = source[first : first + size]
+    dst = target[at : at + size]
+    for i in range(size):
+        dst[i] = src[i]
+
+
+@njit(cache=True)
 def repack(indices: np.ndarray, store: tuple, lo: np.ndarray, hi: np.ndarray) -> tuple:
     """Copy the live entries into a fresh packed ``store`` ``(data, doff, msg, moff, start)``.
 
@@ -270,23 +320,22 @@ def repack(indices: np.ndarray, store: tuple, lo: np.ndarray, hi: np.ndarray) ->
     """
     data, doff, msg, moff, start = store
     n = len(lo)
+    width = hi - lo + 1
     new_doff = np.empty(n, dtype=np.int64)
     size = 0
     for p in range(n):
         new_doff[p] = size
-        size += hi[p] - lo[p] + 1
+        size += width[p]
     new_data = np.empty(size, dtype=np.float32)
     for p in range(n):
-        for f in range(lo[p], hi[p] + 1):
-            new_data[new_doff[p] + f - lo[p]] = data[doff[p] + f - start[p]]
+        copy_run(data, doff[p] + lo[p] - start[p], new_data, new_doff[p], width[p])
     new_moff = np.empty(len(indices), dtype=np.int64)
     size = 0
     for e in range(len(indices)):
         new_moff[e] = size
-        size += hi[indices[e]] - lo[indices[e]] + 1
+        size += width[indices[e]]
     new_msg = np.empty(size, dtype=np.float32)
     for e in range(len(indices)):
         q = indices[e]
-        for f in range(lo[q], hi[q] + 1):
-            new_msg[new_moff[e] + f - lo[q]] = msg[moff[e] + f - start[q]]
+        copy_run(msg, moff[e] + lo[q] - start[q], new_msg, new_moff[e], width[q])
     return new_data, new_doff, new_msg, new_moff, lo.copy()

@@ -49,19 +49,35 @@ def test_distance_transform_matches_brute_force(case: tuple) -> None:
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.integers(1, 10), st.integers(1, 5), st.data())
-def test_interleaved_envelopes_match_brute_force(k: int, m: int, data: st.DataObject) -> None:
-    """The m outgoing messages of a node share one interleaved pass (Algorithm 5.1)."""
-    h = np.array(
-        data.draw(st.lists(st.integers(0, 30), min_size=k * m, max_size=k * m)), dtype=np.float32
-    ).reshape(k, m)
+@given(st.integers(1, 10), st.data())
+def test_outgoing_envelopes_match_brute_force(k: int, data: st.DataObject) -> None:
+    """Four outgoing messages of a node share one interleaved pass (Algorithm 5.1)."""
+    ints = st.lists(st.integers(0, 30), min_size=k, max_size=k)
+    total = np.array(data.draw(ints), dtype=np.float32)
+    incoming = np.array(data.draw(st.lists(ints, min_size=4, max_size=4)), dtype=np.float32)
     lo = data.draw(st.integers(0, k - 1))
     hi = data.draw(st.integers(lo, k - 1))
-    env = np.full_like(h, np.nan)
-    kernels.lower_envelopes(h, lo, hi, m, np.float32(1.5), env)
+    envelope = data.draw(st.booleans())
+    rows = np.full((4, k), np.nan, dtype=np.float32)
+    lows = np.full(4, np.nan, dtype=np.float32)
+    backs = np.arange(4, dtype=np.int64) * k
+    kernels.outgoing_envelopes(
+        total[lo : hi + 1],
+        incoming.ravel(),
+        backs,
+        rows,
+        0,
+        lo,
+        hi,
+        np.float32(1.5),
+        envelope,
+        lows,
+    )
+    h = (total - incoming)[:, lo : hi + 1]
     f = np.arange(lo, hi + 1)
-    brute = (h[lo : hi + 1, None, :] + 1.5 * np.abs(f[:, None] - f[None, :])[:, :, None]).min(0)
-    np.testing.assert_allclose(env[lo : hi + 1], brute, rtol=1e-6)
+    brute = (h[:, None, :] + 1.5 * np.abs(f[:, None] - f[None, :])[None]).min(axis=2)
+    np.testing.assert_allclose(rows[:, lo : hi + 1], brute if envelope else h, rtol=1e-6)
+    np.testing.assert_array_equal(lows, h.min(axis=1))
 
 
 def test_repacking_the_message_store_changes_nothing(monkeypatch, inpainting: tuple) -> None:
