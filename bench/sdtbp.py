@@ -10,9 +10,11 @@ Runs DT-BP (normal stopping, max 400 iterations), DT-BP with β = 30 early stopp
 SDT-BP with static B_conf = 80 and with dynamic B_conf = B_max/3 (both with β = 30),
 and the exact solve; prints time, iterations, energy, gap to the optimum, the
 thesis "acceleration" ``1 − t / t_DT-BP`` and the time ratio to the exact solve;
-writes JSON and PNGs (Fig. 5.3 style).
+writes JSON and PNGs (Fig. 5.3 style; ``bench/sdtbp_<image>.png``, with ``_<size>`` unless
+128).  ``--repeat N`` runs every method N times and reports its fastest run.
 
     python bench/sdtbp.py --json bench/sdtbp.json [--image camera] [--size 128] [--labels 256]
+        [--repeat 1]
 """
 
 from __future__ import annotations
@@ -79,9 +81,7 @@ def data_cost(observed: np.ndarray, hole: np.ndarray, labels: int) -> np.ndarray
     return d
 
 
-def save_figures(
-    image: str, images: dict[str, np.ndarray], pruned: np.ndarray, labels: int
-) -> None:
+def save_figures(stem: str, images: dict[str, np.ndarray], pruned: np.ndarray, labels: int) -> None:
     """Input / results / optimum panels and the SDT-BP pruning map (Fig. 5.3)."""
     fig, axes = plt.subplots(1, len(images) + 1, figsize=(3 * (len(images) + 1), 3.2))
     for ax, (name, img) in zip(axes, images.items(), strict=False):
@@ -92,7 +92,7 @@ def save_figures(
     for ax in axes:
         ax.axis("off")
     fig.tight_layout()
-    fig.savefig(OUT / f"sdtbp_{image}.png", dpi=80)
+    fig.savefig(OUT / f"sdtbp_{stem}.png", dpi=80)
     plt.close(fig)
 
 
@@ -102,6 +102,10 @@ def main() -> None:
     parser.add_argument("--image", choices=IMAGES, default="camera")
     parser.add_argument("--size", type=int, default=128)
     parser.add_argument("--labels", type=int, default=256)
+    parser.add_argument(
+        "--repeat", type=int, default=1,
+        help="run every method this many times and keep its fastest run (the host is noisy)",
+    )  # fmt: skip
     args = parser.parse_args()
 
     _, observed, hole = make_problem(args.size, args.labels, image=args.image)
@@ -109,13 +113,22 @@ def main() -> None:
     graph = grid_graph(args.size, args.size)
     warm_up()
 
-    runs = {
-        "dtbp": belief_propagation(data, graph),
-        "dtbp_beta": belief_propagation(data, graph, beta=BETA),
-        "sdtbp_static": belief_propagation(data, graph, pruning="static", b_conf=80.0, beta=BETA),
-        "sdtbp_dynamic": belief_propagation(data, graph, pruning="dynamic", beta=BETA),
+    settings = {
+        "dtbp": {},
+        "dtbp_beta": {"beta": BETA},
+        "sdtbp_static": {"pruning": "static", "b_conf": 80.0, "beta": BETA},
+        "sdtbp_dynamic": {"pruning": "dynamic", "beta": BETA},
     }
-    opt_labels, opt_seconds = exact_convex(data, graph)
+    runs = {
+        name: min(
+            (belief_propagation(data, graph, **kwargs) for _ in range(args.repeat)),
+            key=lambda r: r.seconds,
+        )
+        for name, kwargs in settings.items()
+    }
+    opt_labels, opt_seconds = min(
+        (exact_convex(data, graph) for _ in range(args.repeat)), key=lambda run: run[1]
+    )
     optimum = energy(opt_labels, data, graph)
     result: dict[str, object] = {
         name: {"seconds": r.seconds, "iterations": r.iterations, "energy": r.energy}
@@ -129,12 +142,14 @@ def main() -> None:
         "labels": args.labels,
         "beta": BETA,
         "s": 1.0,
+        "repeat": args.repeat,
     }
     args.json.write_text(json.dumps(result, indent=2) + "\n")
 
     base = runs["dtbp"]
     table = Table(
-        title=f"SDT-BP on {args.image} {args.size}² × {args.labels} labels (s = 1, linear)"
+        title=f"SDT-BP on {args.image} {args.size}² × {args.labels} labels (s = 1, linear), "
+        f"fastest of {args.repeat} run(s) each"
     )
     for col in ["method", "seconds", "iter", "stop", "energy", "gap to opt", "ΔE vs DT-BP",
                 "accel. vs DT-BP", "accel. vs DT-BP β", "time / maxflow", "label ops"]:  # fmt: skip
@@ -159,7 +174,7 @@ def main() -> None:
     shown = observed.astype(float)
     shown[hole] = np.nan
     save_figures(
-        args.image,
+        args.image if args.size == 128 else f"{args.image}_{args.size}",
         {
             "input (hole + salt & pepper)": shown,
             "DT-BP": runs["dtbp"].labels.reshape(shape),
