@@ -304,7 +304,11 @@ def decide_and_prune(
 
 @njit(cache=True)
 def copy_run(source: np.ndarray, first: int, target: np.ndarray, at: int, size: int) -> None:
-    """``target[at : at + size] = source[first : first + size]``, compiled."""
+    """``target[at : at + size] = source[first : first + size]``, as a plain loop.
+
+    numba's slice assignment makes ``repack`` 1.3–1.6× slower here (it guards against
+    overlapping operands, which these never are).
+    """
     src = source[first : first + size]
     dst = target[at : at + size]
     for i in range(size):
