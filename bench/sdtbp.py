@@ -11,7 +11,8 @@ SDT-BP with static B_conf = 80 and with dynamic B_conf = B_max/3 (both with β =
 and the exact solve; prints time, iterations, energy, gap to the optimum, the
 thesis "acceleration" ``1 − t / t_DT-BP`` and the time ratio to the exact solve;
 writes JSON and PNGs (Fig. 5.3 style; ``bench/sdtbp_<image>.png``, with ``_<size>`` unless
-128).  ``--repeat N`` runs every method N times and reports its fastest run.
+128).  ``--repeat N`` runs every method N times, in N rounds of all methods, and reports
+each method's fastest run.
 
     python bench/sdtbp.py --json bench/sdtbp.json [--image camera] [--size 128] [--labels 256]
         [--repeat 1]
@@ -40,7 +41,7 @@ from skimage.transform import resize  # noqa: E402
 OUT = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != OUT]
 
-from perception.sdtbp import belief_propagation, energy, grid_graph, warm_up  # noqa: E402
+from perception.sdtbp import BPResult, belief_propagation, energy, grid_graph, warm_up  # noqa: E402
 from perception.sdtbp.exact import exact_convex  # noqa: E402
 
 BETA = 30
@@ -119,16 +120,17 @@ def main() -> None:
         "sdtbp_static": {"pruning": "static", "b_conf": 80.0, "beta": BETA},
         "sdtbp_dynamic": {"pruning": "dynamic", "beta": BETA},
     }
-    runs = {
-        name: min(
-            (belief_propagation(data, graph, **kwargs) for _ in range(args.repeat)),
-            key=lambda r: r.seconds,
-        )
-        for name, kwargs in settings.items()
-    }
-    opt_labels, opt_seconds = min(
-        (exact_convex(data, graph) for _ in range(args.repeat)), key=lambda run: run[1]
-    )
+    runs: dict[str, BPResult] = {}
+    exact: tuple[np.ndarray, float] | None = None
+    for _ in range(args.repeat):  # rounds, so that every method meets the same host load
+        for name, kwargs in settings.items():
+            run = belief_propagation(data, graph, **kwargs)
+            if name not in runs or run.seconds < runs[name].seconds:
+                runs[name] = run
+        solved = exact_convex(data, graph)
+        if exact is None or solved[1] < exact[1]:
+            exact = solved
+    opt_labels, opt_seconds = exact
     optimum = energy(opt_labels, data, graph)
     result: dict[str, object] = {
         name: {"seconds": r.seconds, "iterations": r.iterations, "energy": r.energy}

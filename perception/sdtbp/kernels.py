@@ -35,7 +35,7 @@ STATIC = 1
 DYNAMIC = 2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def outgoing_envelopes(
     total: np.ndarray,
     msg: np.ndarray,
@@ -92,7 +92,7 @@ def outgoing_envelopes(
     lows[j0], lows[j0 + 1], lows[j0 + 2], lows[j0 + 3] = l0, l1, l2, l3
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def write_message(
     row: np.ndarray,
     a: int,
@@ -167,7 +167,7 @@ def send(
     )  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def belief_sum(
     indptr: np.ndarray, rev: np.ndarray, store: tuple, p: int, a: int, b: int, out: np.ndarray
 ) -> None:
@@ -184,121 +184,240 @@ def belief_sum(
             live[i] += incoming[i]
 
 
-@njit(cache=True)
-def sweep(
-    order: np.ndarray,
-    indptr: np.ndarray,
-    indices: np.ndarray,
-    rev: np.ndarray,
+@njit(cache=True, inline="always")
+def send_settled(
+    p: int,
+    a: int,
+    links: tuple,
     store: tuple,
     lo: np.ndarray,
     hi: np.ndarray,
+    row: np.ndarray,
     cost: int,
     weight: float,
     truncation: float,
 ) -> int:
-    """One BP iteration: every node in ``order`` sends eq. (5.2) to all its neighbours.
+    """Write ``m_pq(f) = V(a, f)`` to every neighbour ``q`` of ``p``, whose one live label is ``a``.
 
-    Messages are updated in place, so later nodes already read the new messages of
-    earlier ones; with ``order`` = black squares then white squares this is the
-    checkerboard schedule of Felzenszwalb–Huttenlocher.  Each message ``m_pq`` is
-    normalised by ``min h_pq``, its minimum over all labels when nothing is pruned
-    (messages are defined up to a constant; this one costs no extra pass).  Returns the
-    number of label operations (per node: the belief sum, and per message the two
-    passes over the sender's live range plus one over the receiver's).
+    That is eq. (5.2) with a single live sender label, normalised (see :func:`sweep`);
+    ``row`` is scratch space.  Returns the label operations (the receivers' ranges).
     """
+    indptr, indices, _ = links
     _, _, msg, moff, start = store
-    k = hi.max() + 1
-    degree = max(1, (indptr[1:] - indptr[:-1]).max())
-    rows = (degree + 3) // 4 * 4  # outgoing_envelopes fills rows four at a time
-    total = np.empty(k, dtype=np.float32)
-    h = np.empty((rows, k), dtype=np.float32)
-    backs = np.empty(rows, dtype=np.int64)
-    lows = np.empty(rows, dtype=np.float32)
+    row[a] = 0.0
+    zero = np.float32(0.0)
     ops = 0
-    for p in order:
-        a = lo[p]
-        b = hi[p]
-        first = indptr[p]
-        m = indptr[p + 1] - first
-        belief_sum(indptr, rev, store, p, a, b, total)
-        ops += (m + 1) * (b - a + 1)
-        if m == 0:
-            continue
-        for j in range(rows):
-            backs[j] = moff[rev[first + min(j, m - 1)]] - start[p]
-        for j0 in range(0, m, 4):
-            outgoing_envelopes(
-                total[a : b + 1], msg, backs, h, j0, a, b, weight, cost != POTTS, lows
-            )
-        for j in range(m):
-            q = indices[first + j]
-            base = moff[first + j] - start[q]
-            out = msg[base + lo[q] : base + hi[q] + 1]
-            write_message(h[j], a, b, lows[j], lows[j], out, lo[q], hi[q], cost, weight, truncation)
-            ops += 2 * (b - a + 1) + (hi[q] - lo[q] + 1)
+    for e in range(indptr[p], indptr[p + 1]):
+        q = indices[e]
+        base = moff[e] - start[q]
+        out = msg[base + lo[q] : base + hi[q] + 1]
+        write_message(row, a, a, zero, zero, out, lo[q], hi[q], cost, weight, truncation)
+        ops += hi[q] - lo[q] + 1
+    return ops
+
+
+@njit(cache=True, inline="always")
+def send_all(
+    p: int,
+    a: int,
+    b: int,
+    total: np.ndarray,
+    links: tuple,
+    store: tuple,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    scratch: tuple,
+    cost: int,
+    weight: float,
+    truncation: float,
+) -> int:
+    """Eq. (5.2) from ``p`` (live range ``[a, b]``, belief ``total``) to all its neighbours.
+
+    ``scratch`` is ``(h, backs, lows)``, space with a multiple of four rows.  Each
+    message is normalised by ``min h_pq`` (see :func:`sweep`).  Returns the label
+    operations: per message two passes over ``[a, b]`` and one over the receiver's range.
+    """
+    indptr, indices, rev = links
+    _, _, msg, moff, start = store
+    h, backs, lows = scratch
+    first = indptr[p]
+    m = indptr[p + 1] - first
+    for j in range(len(backs)):
+        backs[j] = moff[rev[first + min(j, m - 1)]] - start[p]
+    for j0 in range(0, m, 4):
+        outgoing_envelopes(total[a : b + 1], msg, backs, h, j0, a, b, weight, cost != POTTS, lows)
+    ops = 0
+    for j in range(m):
+        q = indices[first + j]
+        base = moff[first + j] - start[q]
+        out = msg[base + lo[q] : base + hi[q] + 1]
+        write_message(h[j], a, b, lows[j], lows[j], out, lo[q], hi[q], cost, weight, truncation)
+        ops += 2 * (b - a + 1) + (hi[q] - lo[q] + 1)
     return ops
 
 
 @njit(cache=True)
-def decide_and_prune(
-    indptr: np.ndarray,
-    rev: np.ndarray,
+def sweep(
+    nodes: np.ndarray,
+    links: tuple,
     store: tuple,
     lo: np.ndarray,
     hi: np.ndarray,
-    labels: np.ndarray,
-    mode: int,
-    b_conf_static: float,
-) -> int:
-    """Beliefs (eq. 5.5), labels (eq. 5.6), label changes C and dynamic label pruning.
+    settled: np.ndarray,
+    decision: tuple,
+    decide_first: bool,
+    cost: int,
+    weight: float,
+    truncation: float,
+) -> tuple:
+    """Every node of ``nodes``, in this order, sends eq. (5.2) to all its neighbours.
 
-    For every node: ``b_q`` over the live range, ``f_q* = argmin b_q``; C counts nodes
-    whose label changed (pruned labels are never considered, §5.3.4).  With pruning
-    (§5.3.1): relative beliefs ``b_rel = b − min b``, ``B_max = max b_rel``,
-    ``B_conf`` = ``b_conf_static`` (STATIC) or ``B_max / 3`` (DYNAMIC, §5.3.2),
-    ``count`` = #live labels with ``b_rel < B_conf`` (Algorithm 5.2), and the linear
-    map of Fig. 5.1 from ``count ∈ [1, K_np]`` to ``B_prune ∈ [B_conf, B_max]``:
-    ``B_prune = B_conf + (B_max − B_conf)(count − 1)/(K_np − 1)``.  Labels with
-    ``b_rel > B_prune`` are pruned; the new live range is the hull of the kept labels
-    (exact when the beliefs are convex, as for linear costs with L1 data; otherwise it
-    keeps a few interior labels the thesis would prune).  Returns C.
+    Messages are updated in place, so later nodes already read the new messages of
+    earlier ones; with black squares then white squares this is the checkerboard
+    schedule of Felzenszwalb–Huttenlocher.  Each message ``m_pq`` is normalised by
+    ``min h_pq``, its minimum over all labels when nothing is pruned (messages are
+    defined up to a constant; this one costs no extra pass).
+
+    A node pruned down to one live label ``a`` sends ``min_{f_p ∈ {a}} h_pq(f_p) +
+    V(f_p, f_q) = h_pq(a) + V(a, f_q)``, which normalised is ``V(a, f_q)`` whatever its
+    incoming messages: it is written once, exactly, and ``settled[p]`` marks it as sent
+    (:func:`send_settled`).
+
+    Labels and pruning (:func:`decide_node`) reuse the belief a node sums to send.
+    ``decision`` is ``(after, labels, mode, b_conf_static)``.  With ``decide_first``,
+    every node is labelled and pruned just before it sends: its belief then is the one
+    at the end of the previous iteration (the nodes that lead the order, whose
+    neighbours all send after them).  Otherwise the nodes with ``after[p]`` are labelled
+    and pruned right after they send: their neighbours have all sent before them, so
+    their belief is final for this iteration.  Returns the number of label operations
+    (per node: the belief sum, and per message the two passes over the sender's live
+    range plus one over the receiver's; a settled message: the receiver's range, once)
+    and the label changes of the nodes decided here.
     """
-    n = len(indptr) - 1
-    belief = np.empty(hi.max() + 1, dtype=np.float32)
+    indptr, _, rev = links
+    k = hi.max() + 1
+    degree = max(1, (indptr[1:] - indptr[:-1]).max())
+    rows = (degree + 3) // 4 * 4  # outgoing_envelopes fills rows four at a time
+    total = np.empty(k, dtype=np.float32)
+    scratch = (
+        np.empty((rows, k), dtype=np.float32),
+        np.empty(rows, dtype=np.int64),
+        np.empty(rows, dtype=np.float32),
+    )  # (h, backs, lows) of send_all
+    after = decision[0]
+    ops = 0
     changes = 0
-    for p in range(n):
+    for p in nodes:
+        if lo[p] != hi[p]:
+            belief_sum(indptr, rev, store, p, lo[p], hi[p], total)
+            ops += (indptr[p + 1] - indptr[p] + 1) * (hi[p] - lo[p] + 1)
+        if decide_first:
+            changes += decide_node(total, p, lo, hi, decision)
         a = lo[p]
         b = hi[p]
-        belief_sum(indptr, rev, store, p, a, b, belief)
-        live = belief[a : b + 1]
-        best = 0
-        top = live[0]
-        for i in range(1, len(live)):
-            if live[i] < live[best]:
-                best = i
-            top = max(top, live[i])
-        best += a
-        if labels[p] != best:
-            changes += 1
-            labels[p] = best
-        if mode == NO_PRUNING or a == b:
-            continue
-        bmin = belief[best]
-        bmax = top - bmin  # = max b_rel: x ↦ x − bmin is monotone in floating point
-        if bmax <= 0.0:
-            continue
-        b_conf = b_conf_static if mode == STATIC else bmax / 3.0
-        count = 0
-        for i in range(len(live)):
-            count += live[i] - bmin < b_conf
-        b_prune = b_conf + (bmax - b_conf) * (count - 1) / (b - a)
-        while belief[a] - bmin > b_prune:
-            a += 1
-        while belief[b] - bmin > b_prune:
-            b -= 1
-        lo[p] = a
-        hi[p] = b
+        if a < b:
+            ops += send_all(p, a, b, total, links, store, lo, hi, scratch, cost, weight, truncation)
+        elif not settled[p]:
+            ops += send_settled(p, a, links, store, lo, hi, scratch[0][0], cost, weight, truncation)
+            settled[p] = True
+        if after[p] and not decide_first:
+            changes += decide_node(total, p, lo, hi, decision)
+    return ops, changes
+
+
+@njit(cache=True, fastmath={"nnan", "nsz"})
+def belief_bounds(live: np.ndarray) -> tuple:
+    """``(min, max)`` of a belief row, as vectorised reductions.
+
+    The fast-math flags only let the CPU take the min and max in SIMD lanes; both are
+    exact (no rounding), and beliefs are never NaN.
+    """
+    low = live[0]
+    top = live[0]
+    for i in range(1, len(live)):
+        low = min(low, live[i])
+        top = max(top, live[i])
+    return low, top
+
+
+@njit(cache=True, inline="always")
+def decide_node(
+    belief: np.ndarray,
+    p: int,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    decision: tuple,
+) -> int:
+    """Label (eq. 5.6) and dynamic label pruning (§5.3.1) of node ``p``; 1 if its label changed.
+
+    ``decision`` is ``(decided, labels, mode, b_conf_static)``.
+    ``belief[lo[p] : hi[p] + 1]`` is ``b_p`` (eq. 5.5) over the live range; a node down
+    to one live label needs no belief (that label is its label, nothing is left to
+    prune) and ``belief`` is not read.  The label is
+    ``f_p* = argmin b_p`` (the lowest such label; pruned labels are never considered,
+    §5.3.4).  With pruning: relative beliefs ``b_rel = b − min b``,
+    ``B_max = max b_rel``, ``B_conf`` = ``b_conf_static`` (STATIC) or ``B_max / 3``
+    (DYNAMIC, §5.3.2), ``count`` = #live labels with ``b_rel < B_conf`` (Algorithm 5.2),
+    and the linear map of Fig. 5.1 from ``count ∈ [1, K_np]`` to
+    ``B_prune ∈ [B_conf, B_max]``: ``B_prune = B_conf + (B_max − B_conf)(count − 1)/(K_np − 1)``.
+    Labels with ``b_rel > B_prune`` are pruned; the new live range is the hull of the
+    kept labels (exact when the beliefs are convex, as for linear costs with L1 data;
+    otherwise it keeps a few interior labels the thesis would prune).
+    """
+    _, labels, mode, b_conf_static = decision
+    a = lo[p]
+    b = hi[p]
+    if a == b:
+        changed = labels[p] != a
+        labels[p] = a
+        return changed
+    live = belief[a : b + 1]
+    bmin, top = belief_bounds(live)
+    best = a
+    while belief[best] != bmin:
+        best += 1
+    changed = labels[p] != best
+    labels[p] = best
+    if mode == NO_PRUNING:
+        return changed
+    bmax = top - bmin  # = max b_rel: x ↦ x − bmin is monotone in floating point
+    if bmax <= 0.0:
+        return changed
+    b_conf = b_conf_static if mode == STATIC else bmax / 3.0
+    count = 0
+    for i in range(len(live)):
+        count += live[i] - bmin < b_conf
+    b_prune = b_conf + (bmax - b_conf) * (count - 1) / (b - a)
+    while belief[a] - bmin > b_prune:
+        a += 1
+    while belief[b] - bmin > b_prune:
+        b -= 1
+    lo[p] = a
+    hi[p] = b
+    return changed
+
+
+@njit(cache=True)
+def decide_and_prune(
+    nodes: np.ndarray,
+    links: tuple,
+    store: tuple,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    decision: tuple,
+) -> int:
+    """Beliefs (eq. 5.5), labels (eq. 5.6) and pruning of ``nodes`` outside a sweep.
+
+    ``decision`` is ``(after, labels, mode, b_conf_static)``; each node goes through
+    :func:`decide_node`.  Returns their label changes.
+    """
+    indptr, _, rev = links
+    belief = np.empty(hi.max() + 1, dtype=np.float32)
+    changes = 0
+    for p in nodes:
+        if lo[p] != hi[p]:
+            belief_sum(indptr, rev, store, p, lo[p], hi[p], belief)
+        changes += decide_node(belief, p, lo, hi, decision)
     return changes
 
 

@@ -11,8 +11,15 @@ Readings chosen where the thesis is loose (documented here once):
   white nodes send with the fresh messages — followed by beliefs, label decision and
   (SDT-BP) pruning for all nodes ("SDT-BP employs the pruning procedure after the
   message computation process for all nodes").
+* The decisions are made where a node's belief is at hand, which changes no step of
+  the iteration above (``tests/perception/test_sdtbp.py`` runs it against a plain
+  reference): a white node right after it sends (its neighbours have all sent), a
+  black node just before its next send (its belief is still the one at the end of
+  the iteration), unless that iteration may be the last, and any other node after
+  the sweep (:meth:`Graph.decision_points`).  A node down to one live label ``a``
+  sends ``V(a, ·)`` whatever it hears, so it sends once and then rests.
 * Pruned labels stay pruned; a node's live labels are kept as one interval (see
-  :func:`perception.sdtbp.kernels.decide_and_prune`).  Instead of the thesis' "large
+  :func:`perception.sdtbp.kernels.decide_node`).  Instead of the thesis' "large
   constant 1000" for pruned labels, the passes simply skip them, which is the same
   min (Algorithm 5.4) without touching them at all.
 * Pruning also shrinks memory: data costs and messages are kept only over live
@@ -64,6 +71,29 @@ class Graph:
         src = np.repeat(np.arange(self.n_nodes), np.diff(self.indptr))
         keep = src < self.indices
         return src[keep], self.indices[keep]
+
+    def decision_points(self) -> tuple[int, np.ndarray, np.ndarray]:
+        """Where in a sweep each node's belief for labels and pruning is at hand.
+
+        Returns ``(lead, after, later)``.  ``order[:lead]`` is the longest head of
+        ``order`` whose nodes have no neighbour before them (the black squares of a
+        checkerboard): at the start of the next sweep their belief is still the one at
+        the end of this sweep.  ``after[p]``: every neighbour of ``p`` sends before it
+        (the white squares), so its belief is final once it has sent.  ``later``: the
+        other nodes, decided after the sweep.
+        """
+        n = self.n_nodes
+        src = np.repeat(np.arange(n), np.diff(self.indptr))
+        position = np.empty(n, dtype=np.int64)
+        position[self.order] = np.arange(n)
+        earlier = position[self.indices] < position[src]  # the neighbour sends first
+        has_earlier = np.bincount(src[earlier], minlength=n) > 0
+        has_later = np.bincount(src[~earlier], minlength=n) > 0
+        starts = np.flatnonzero(has_earlier[self.order])
+        lead = int(starts[0]) if len(starts) else n
+        after = ~has_later & (position >= lead)
+        rest = has_later & (position >= lead)
+        return lead, after, self.order[rest[self.order]]
 
 
 def graph_from_edges(
@@ -166,6 +196,10 @@ class EarlyStopping:
             self.stale = 0
         return self.stale > self.beta
 
+    def may_stop(self) -> bool:
+        """True when the next :meth:`update` can say stop (whatever C it gets)."""
+        return self.stale + 1 > self.beta
+
 
 @dataclass
 class BPResult:
@@ -218,29 +252,52 @@ def belief_propagation(
     lo = np.zeros(n, dtype=np.int64)
     hi = np.full(n, k - 1, dtype=np.int64)
     labels = np.full(n, -1, dtype=np.int64)
+    settled = np.zeros(n, dtype=np.bool_)  # one live label left and its messages sent
     stopper = EarlyStopping(beta) if beta is not None else None
+    lead, after, later = graph.decision_points()
+    head, tail = graph.order[:lead], graph.order[lead:]
+    decision = (after, labels, _PRUNING[pruning], np.float32(b_conf))
+    links = (graph.indptr, graph.indices, graph.rev)
     args = (_COSTS[cost], np.float32(weight), np.float32(truncation))
-    mode = _PRUNING[pruning]
     changes: list[int] = []
     ops = 0
     converged = stopped_early = False
     start = time.perf_counter()
-    while len(changes) < max_iter:
-        ops += kernels.sweep(
-            graph.order, graph.indptr, graph.indices, graph.rev, store, lo, hi, *args
+
+    def send(nodes: np.ndarray, decide_first: bool) -> int:
+        nonlocal ops
+        swept, c = kernels.sweep(
+            nodes, links, store, lo, hi, settled, decision, decide_first, *args
         )
-        c = kernels.decide_and_prune(
-            graph.indptr, graph.rev, store, lo, hi, labels, mode, np.float32(b_conf)
+        ops += swept
+        return int(c)
+
+    pending = send(head, False) + send(tail, False)
+    while True:
+        pending += kernels.decide_and_prune(later, links, store, lo, hi, decision)
+        # The head's labels and pruning finish the iteration, fused with its next sends
+        # unless this iteration may be the last one.
+        may_stop = (
+            pending == 0
+            or len(changes) + 1 >= max_iter
+            or (stopper is not None and stopper.may_stop())
         )
-        changes.append(int(c))
+        if may_stop:
+            c = pending + kernels.decide_and_prune(head, links, store, lo, hi, decision)
+        else:
+            c = pending + send(head, True)
+        changes.append(c)
         if c == 0:
             converged = True
             break
         if stopper is not None and stopper.update(c):
             stopped_early = True
             break
+        if len(changes) >= max_iter:
+            break
         if (hi - lo + 1).sum() * REPACK_BELOW < len(store[0]):
             store = kernels.repack(graph.indices, store, lo, hi)
+        pending = (send(head, False) if may_stop else 0) + send(tail, False)
     seconds = time.perf_counter() - start
     return BPResult(
         labels=labels,

@@ -209,3 +209,119 @@ def test_potts_on_knn_graph_smooths_labels() -> None:
     independent = energy(noisy, data, graph, "potts", 0.5)
     assert result.energy < independent
     assert (result.labels == truth).mean() > (noisy == truth).mean()
+
+
+def test_decision_points_of_a_checkerboard_and_a_chain() -> None:
+    """Black squares lead the sweep, white squares hear all first; a chain has a middle."""
+    grid = grid_graph(4, 5)
+    lead, after, later = grid.decision_points()
+    rows, cols = np.divmod(np.arange(20), 5)
+    white = (rows + cols) % 2 == 1
+    assert lead == 10 and set(grid.order[:lead]) == set(np.flatnonzero(~white))
+    assert np.array_equal(after, white) and len(later) == 0
+    chain = graph_from_edges(4, np.array([0, 1, 2]), np.array([1, 2, 3]))
+    lead, after, later = chain.decision_points()
+    assert lead == 1
+    assert np.array_equal(after, [False, False, False, True])
+    assert list(later) == [1, 2]
+
+
+def reference_bp(data, graph, cost, w, t, pruning, b_conf, beta, max_iter) -> tuple:
+    """The solver's iteration written out plainly: every node sends eq. (5.2) by brute force
+    in ``order``, then every node takes its label and is pruned (§5.3.1, Fig. 5.1).
+
+    Beliefs and messages are float32 like the kernels'; on integer costs every value is
+    exact, so a run must match step for step.
+    """
+    n, k = data.shape
+    nbrs = [graph.indices[graph.indptr[p] : graph.indptr[p + 1]] for p in range(n)]
+    msg = {(p, q): np.zeros(k, np.float32) for p in range(n) for q in nbrs[p]}
+    lo, hi, labels = [0] * n, [k - 1] * n, [-1] * n
+    stopper = EarlyStopping(beta) if beta is not None else None
+
+    def belief(p: int) -> np.ndarray:
+        return data[p].astype(np.float32) + sum((msg[q, p] for q in nbrs[p]), np.float32(0))
+
+    changes: list[int] = []
+    while len(changes) < max_iter:
+        for p in graph.order:
+            b = belief(p)
+            fp = np.arange(lo[p], hi[p] + 1)[:, None]
+            for q in nbrs[p]:
+                h = (b - msg[q, p])[lo[p] : hi[p] + 1]
+                fq = np.arange(lo[q], hi[q] + 1)[None, :]
+                m = (h[:, None] + pairwise_cost(fp, fq, cost, w, t)).min(axis=0) - h.min()
+                msg[p, q][lo[q] : hi[q] + 1] = m
+        c = 0
+        for p in range(n):
+            b = belief(p)
+            live = b[lo[p] : hi[p] + 1]
+            best = lo[p] + int(np.argmin(live))
+            c += labels[p] != best
+            labels[p] = best
+            bmin = live.min()
+            bmax = float(live.max() - bmin)
+            if pruning == "none" or lo[p] == hi[p] or bmax <= 0:
+                continue
+            conf = float(np.float32(b_conf)) if pruning == "static" else bmax / 3.0
+            count = int(np.sum(live - bmin < conf))
+            prune = conf + (bmax - conf) * (count - 1) / (hi[p] - lo[p])
+            while b[lo[p]] - bmin > prune:
+                lo[p] += 1
+            while b[hi[p]] - bmin > prune:
+                hi[p] -= 1
+        changes.append(c)
+        if c == 0 or (stopper is not None and stopper.update(c)):
+            break
+    return np.array(labels), np.stack([lo, hi], axis=1), changes
+
+
+@st.composite
+def bp_problems(draw: st.DrawFn) -> tuple:
+    n = draw(st.integers(2, 9))
+    k = draw(st.integers(1, 7))
+    pairs = draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)), max_size=18))
+    p = np.array([a for a, _ in pairs], dtype=np.int64)
+    q = np.array([b for _, b in pairs], dtype=np.int64)
+    order = np.array(draw(st.permutations(range(n))), dtype=np.int64)
+    graph = graph_from_edges(n, p, q, order)
+    ints = st.lists(st.integers(0, 12), min_size=k, max_size=k)
+    data = np.array(draw(st.lists(ints, min_size=n, max_size=n)), dtype=float)
+    cost, w, t = draw(
+        st.sampled_from([("linear", 1.0, np.inf), ("truncated", 2.0, 3.0), ("potts", 3.0, np.inf)])
+    )
+    pruning = draw(st.sampled_from(["none", "static", "dynamic"]))
+    beta = draw(st.sampled_from([None, 0, 2]))
+    return data, graph, cost, w, t, pruning, draw(st.sampled_from([2.0, 6.0])), beta
+
+
+@settings(max_examples=120, deadline=None)
+@given(bp_problems(), st.integers(1, 12))
+def test_solver_follows_the_reference_iteration(problem: tuple, max_iter: int) -> None:
+    """The fused, packed, settled-skipping solver takes the reference's every step."""
+    data, graph, cost, w, t, pruning, b_conf, beta = problem
+    run = belief_propagation(data, graph, cost, w, t, pruning, b_conf, beta, max_iter)
+    labels, live, changes = reference_bp(data, graph, cost, w, t, pruning, b_conf, beta, max_iter)
+    assert run.changes == changes
+    assert np.array_equal(run.labels, labels)
+    assert np.array_equal(run.live, live)
+
+
+@pytest.mark.parametrize(("cost", "w", "t"), COSTS)
+def test_a_settled_node_sends_its_pairwise_cost(cost: str, w: float, t: float) -> None:
+    """One live label ``a`` left: the normalised message of eq. (5.2) is ``V(a, ·)``."""
+    graph = graph_from_edges(2, np.array([0]), np.array([1]))
+    k, a = 9, 3
+    store = (
+        np.zeros(2 * k, np.float32), np.arange(2) * k, np.full(2 * k, np.nan, np.float32),
+        np.arange(2) * k, np.zeros(2, np.int64),
+    )  # fmt: skip
+    lo, hi = np.array([a, 1]), np.array([a, 7])
+    ops = kernels.send_settled(
+        0, a, (graph.indptr, graph.indices, graph.rev), store, lo, hi, np.empty(k, np.float32),
+        solver._COSTS[cost], np.float32(w), np.float32(t),
+    )  # fmt: skip
+    f = np.arange(1, 8)
+    expected = pairwise_cost(np.full(7, a), f, cost, w, t)
+    np.testing.assert_array_equal(store[2][1:8], expected.astype(np.float32))
+    assert ops == 7
