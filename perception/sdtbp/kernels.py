@@ -242,6 +242,8 @@ def send_all(
     h, backs, lows = scratch
     first = indptr[p]
     m = indptr[p + 1] - first
+    if m == 0:
+        return 0
     for j in range(len(backs)):
         backs[j] = moff[rev[first + min(j, m - 1)]] - start[p]
     for j0 in range(0, m, 4):
