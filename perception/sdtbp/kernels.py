@@ -327,13 +327,9 @@ def sweep(
     return ops, changes
 
 
-@njit(cache=True, fastmath={"nnan", "nsz"})
+@njit(cache=True, inline="always")
 def belief_bounds(live: np.ndarray) -> tuple:
-    """``(min, max)`` of a belief row, as vectorised reductions.
-
-    The fast-math flags only let the CPU take the min and max in SIMD lanes; both are
-    exact (no rounding), and beliefs are never NaN.
-    """
+    """``(min, max)`` of a belief row in one pass."""
     low = live[0]
     top = live[0]
     for i in range(1, len(live)):
@@ -352,7 +348,7 @@ def decide_node(
 ) -> int:
     """Label (eq. 5.6) and dynamic label pruning (§5.3.1) of node ``p``; 1 if its label changed.
 
-    ``decision`` is ``(decided, labels, mode, b_conf_static)``.
+    ``decision`` is ``(after, labels, mode, b_conf_static)`` (see :func:`sweep`).
     ``belief[lo[p] : hi[p] + 1]`` is ``b_p`` (eq. 5.5) over the live range; a node down
     to one live label needs no belief (that label is its label, nothing is left to
     prune) and ``belief`` is not read.  The label is
