@@ -19,6 +19,13 @@ categories). Methods, all in the same run on the same folds:
   whole-object Local-HDP's) instead of the local-to-global ones, so that a cut
   changes mainly the keypoints near it.
 
+``--scale model`` normalises every cloud to unit extent before the rotation
+and cut (as ShapeNet's models are normalised as complete objects before
+§6.5.3.1 cuts them) and gives every method that unit for its voxel size and
+spin-image support (``DescriptorConfig.unit``, ``PartConfig.unit``); with the
+default ``--scale visible`` each method measures the visible cloud's extent,
+which the cut changes too. GOOD is scale-free either way.
+
 ``--clouds complete`` runs the same protocol on whole models sampled evenly
 over their surface (:func:`perception.synthetic.generate_complete`; ``--views``
 is then the number of samples per instance), the kind of cloud of the thesis's
@@ -48,6 +55,8 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from perception.bow import build_dictionary  # noqa: E402
 from perception.evaluate import describe  # noqa: E402
+from perception.features import DescriptorConfig  # noqa: E402
+from perception.keypoints import view_extent  # noqa: E402
 from perception.local_hdp import LocalHDP  # noqa: E402
 from perception.parts import PartConfig, PartSegmenter  # noqa: E402
 from perception.peers import NearestNeighbour  # noqa: E402
@@ -59,9 +68,19 @@ LOCAL_SUPPORT = 0.25
 """Spin-image support (fraction of the extent) of the ``parts_aabl_local`` extension."""
 
 
-def _local_recogniser() -> Recogniser:
-    config = PartConfig(pinpoint=False, spin_support=LOCAL_SUPPORT)
-    return Recogniser(segmenter=PartSegmenter(config=config))
+def _recognisers(unit: float | None) -> dict[str, Recogniser]:
+    """``parts_aabl`` and the ``parts_aabl_local`` extension, sizes relative to ``unit``."""
+    configs = {
+        "parts_aabl": PartConfig(pinpoint=False, unit=unit),
+        "parts_aabl_local": PartConfig(pinpoint=False, spin_support=LOCAL_SUPPORT, unit=unit),
+    }
+    return {m: Recogniser(segmenter=PartSegmenter(config=c)) for m, c in configs.items()}
+
+
+def normalised(view: View) -> View:
+    """The view scaled to unit extent (ShapeNet-style normalisation of the whole model)."""
+    points = view.points / view_extent(view.points)
+    return View(points, view.parts, view.category, view.part_names, view.instance, view.view)
 
 
 console = Console(stderr=True)
@@ -80,14 +99,19 @@ def fold_of(views: list[View], folds: int, rng: np.random.Generator) -> dict[tup
     return out
 
 
-def run_fold(train: list[View], tests: dict[str, list[View]], step) -> dict[str, dict[str, float]]:
-    """Teach every method ``train``; accuracy of each on each test set."""
-    recognisers = {"parts_aabl": Recogniser(), "parts_aabl_local": _local_recogniser()}
+def run_fold(
+    train: list[View], tests: dict[str, list[View]], step, unit: float | None = None
+) -> dict[str, dict[str, float]]:
+    """Teach every method ``train``; accuracy of each on each test set. ``unit``:
+    the known length unit of every method's relative sizes (``None``: each cloud's
+    visible extent)."""
+    recognisers = _recognisers(unit)
+    config = DescriptorConfig(unit=unit)
     for v in train:
         for rec in recognisers.values():
             rec.teach_view(v)
     step()
-    described = describe(train)
+    described = describe(train, config)
     dictionary = build_dictionary(described.spins)
     hdp, nn = LocalHDP(dictionary.size), NearestNeighbour("good")
     for x, y in zip(described.features(dictionary), described.labels, strict=True):
@@ -96,7 +120,7 @@ def run_fold(train: list[View], tests: dict[str, list[View]], step) -> dict[str,
     step()
     out: dict[str, dict[str, float]] = {}
     for name, views in tests.items():
-        d = describe(views)
+        d = describe(views, config)
         xs, truth = d.features(dictionary), d.labels
         hits: dict[str, list[bool]] = {m: [] for m in recognisers}
         for v in views:
@@ -126,10 +150,20 @@ def main() -> None:
         default="views",
         help="single camera views, or whole models sampled evenly (ShapeNet-style, §6.5)",
     )
+    ap.add_argument(
+        "--scale",
+        choices=("visible", "model"),
+        default="visible",
+        help="size descriptors by each visible cloud's extent, or normalise the complete "
+        "clouds to unit extent before the cut and use that unit (ShapeNet-style)",
+    )
     a = ap.parse_args()
     start = time.perf_counter()
     categories = a.categories.split(",")
     views = CLOUDS[a.clouds](categories, a.per_category, a.views, seed=a.seed)
+    unit = None
+    if a.scale == "model":
+        views, unit = [normalised(v) for v in views], 1.0
     rng = np.random.default_rng(a.seed)
     folds = fold_of(views, a.folds, rng)
     per_fold = []
@@ -152,7 +186,7 @@ def main() -> None:
                 for v in test
             ]
             tests = {"complete": test, "occluded": occluded}
-            r = run_fold(train, tests, lambda: progress.advance(task))
+            r = run_fold(train, tests, lambda: progress.advance(task), unit)
             r["seconds"] = round(time.perf_counter() - t0, 1)
             per_fold.append(r)
             acc = "  ".join(

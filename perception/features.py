@@ -5,7 +5,8 @@ The thesis's voxel size (VS = 0.01–0.04 m) and support length (SL =
 0.03–0.15 m, Table 4.1) are for table-top objects 5–30 cm across; the synthetic
 categories here span 0.1–1.2 m, so both are set per view as fractions of the
 view's extent (:func:`view_extent`). The defaults equal VS = 0.01 m, SL = 0.05 m on
-a 20 cm object.
+a 20 cm object. ``DescriptorConfig.unit`` replaces the measured extent by a known
+length (:func:`perception.keypoints.length_unit`).
 """
 
 from __future__ import annotations
@@ -16,13 +17,14 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from perception.good import good_descriptor
-from perception.keypoints import estimate_normals, view_extent, voxel_keypoints
+from perception.keypoints import estimate_normals, length_unit, voxel_keypoints
 from perception.spin_image import spin_images
 
 
 @dataclass(frozen=True)
 class DescriptorConfig:
-    """Feature-layer parameters (relative sizes are fractions of the view extent)."""
+    """Feature-layer parameters (relative sizes are fractions of the view extent,
+    or of ``unit`` when the clouds' scale is known)."""
 
     voxel: float = 0.05
     support: float = 0.25
@@ -30,6 +32,7 @@ class DescriptorConfig:
     support_angle_cos: float = 0.0
     normal_k: int = 12
     good_bins: int = 15
+    unit: float | None = None
 
 
 def view_spin_images(
@@ -37,7 +40,7 @@ def view_spin_images(
 ) -> np.ndarray:
     """Spin images at the voxel-grid keypoints of one view (§4.3.1), computed on
     the original cloud: array (n_keypoints, (w+1)(2w+1))."""
-    diag = view_extent(points)
+    diag = length_unit(points, config.unit)
     normals = estimate_normals(points, config.normal_k)
     keys = voxel_keypoints(points, config.voxel * diag)
     return spin_images(

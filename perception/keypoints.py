@@ -12,6 +12,14 @@ def view_extent(points: np.ndarray) -> float:
     return 2.0 * float(np.linalg.norm(points - points.mean(axis=0), axis=1).max()) or 1.0
 
 
+def length_unit(points: np.ndarray, unit: float | None = None) -> float:
+    """The length that relative sizes (voxel, support) are fractions of: ``unit``
+    when the cloud's scale is known — e.g. a model normalised before it was cut
+    (§6.5.3.1 cuts ShapeNet models, which are normalised as complete objects) —
+    else the visible cloud's :func:`view_extent`, which a cut changes too."""
+    return view_extent(points) if unit is None else float(unit)
+
+
 def voxel_keypoints(points: np.ndarray, voxel_size: float) -> np.ndarray:
     """Indices of keypoints: for every occupied voxel of a grid of edge
     ``voxel_size`` (anchored at the cloud's minimum corner, as PCL's VoxelGrid),

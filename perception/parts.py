@@ -85,7 +85,7 @@ from scipy.spatial import cKDTree
 
 from perception.good import pinpoint_descriptors
 from perception.hdp import OnlineHDP, doc_e_step
-from perception.keypoints import estimate_normals, view_extent, voxel_keypoints
+from perception.keypoints import estimate_normals, length_unit, voxel_keypoints
 from perception.local_hdp import HDPConfig
 from perception.spin_image import local_to_global_spin_images, spin_images
 from perception.synthetic import View
@@ -105,7 +105,10 @@ class PartConfig:
     ``spin_support``: ``None`` for the local-to-global spin image (support =
     the whole object, §6.4.1), or a support length as a fraction of the view
     extent — a *local* spin image, an extension for occluded objects (a cut
-    then changes only the keypoints near it; see ``bench/RESULTS.md``)."""
+    then changes only the keypoints near it; see ``bench/RESULTS.md``);
+    ``unit``: the length the relative sizes are fractions of, when the clouds'
+    scale is known (:func:`perception.keypoints.length_unit`; ``None``: the
+    visible cloud's extent). The local-to-global support is then ``unit``."""
 
     voxel: float = 0.07
     image_width: int = 8
@@ -116,6 +119,7 @@ class PartConfig:
     pinpoint_weight: float = 1.0
     frame_search: bool = False
     spin_support: float | None = None
+    unit: float | None = None
 
 
 @dataclass(frozen=True)
@@ -141,11 +145,14 @@ def point_documents(
     ``pinpoint_weight · quantum``, rounded to integers. With several
     ``frames`` (pinpoint axis signs) a list, one per frame, sharing the spin block."""
     normals = estimate_normals(points, config.normal_k)
-    keys = voxel_keypoints(points, config.voxel * view_extent(points))
+    unit = length_unit(points, config.unit)
+    keys = voxel_keypoints(points, config.voxel * unit)
     if config.spin_support is None:
-        spin = local_to_global_spin_images(points, normals, keys, config.image_width)
+        spin = local_to_global_spin_images(
+            points, normals, keys, config.image_width, support=config.unit
+        )
     else:
-        support = config.spin_support * view_extent(points)
+        support = config.spin_support * unit
         spin = spin_images(points, normals, keys, support, config.image_width, -1.0)
     out = []
     for signs in frames:

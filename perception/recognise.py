@@ -258,8 +258,10 @@ class Recogniser:
       1.00 vs 0.85, occluded 0.65 vs 0.39 with the pinpoint bins added). The
       spin images' support is the visible view's extent, which a cut also
       changes (×0.35 … ×1.45, mean ×0.87, on the tuning views), so occlusion
-      still distorts the descriptor; a fixed 0.5 m support (trial only, the
-      segmenter has no such option) gave complete 0.96, occluded 0.69.
+      still distorts the descriptor. When the clouds' scale is known (models
+      normalised as complete objects before the cut, as ShapeNet's are),
+      ``PartConfig(unit=…)`` fixes the unit of the voxel size and the support
+      (``bench/occlusion.py --scale model``).
     * *Features.* "A number of parts labels (s_1, …, s_n) are segmented for a 3D
       object view O. These segmented parts labels are used as the features":
       each part holding ≥ ``min_share`` of the keypoints gives

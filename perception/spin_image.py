@@ -101,12 +101,14 @@ def local_to_global_spin_images(
     keypoints: np.ndarray,
     image_width: int = 8,
     support_angle_cos: float = -1.0,
+    support: float | None = None,
 ) -> np.ndarray:
-    """Thesis §6.4.1: spin images whose support covers the whole object — the
-    support length is twice the largest distance from the centroid (≥ any
-    pairwise distance, and unchanged by rigid motions), so every point falls in
-    every keypoint's image; all normals are kept by default."""
-    support = view_extent(points)
+    """Thesis §6.4.1: spin images whose support covers the whole object — by
+    default twice the largest distance from the centroid (≥ any pairwise
+    distance, and unchanged by rigid motions), so every point falls in every
+    keypoint's image; or ``support``, the complete object's extent when it is
+    known (a cut object then keeps its bins). All normals are kept by default."""
+    support = view_extent(points) if support is None else support
     m, n = len(keypoints), len(points)
     rows = np.repeat(np.arange(m), n)
     cols = np.tile(np.arange(n), m)

@@ -1,10 +1,13 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from perception.features import DescriptorConfig, view_spin_images
 from perception.good import good_descriptor, pinpoint_descriptors
 from perception.io import read_cloud
-from perception.keypoints import estimate_normals, voxel_keypoints
+from perception.keypoints import estimate_normals, length_unit, view_extent, voxel_keypoints
 from perception.reference_frame import pca_frame
 from perception.spin_image import local_to_global_spin_images, spin_images
 
@@ -105,3 +108,42 @@ def test_descriptors_stable_golden(good_dir):
     )
     golden = np.load(good_dir.parents[2] / "tests" / "perception" / "golden_plate.npy")
     assert np.allclose(got, golden, rtol=1e-9)
+
+
+def test_length_unit_is_the_known_unit_or_the_visible_extent():
+    pts = np.random.default_rng(4).normal(size=(200, 3))
+    assert length_unit(pts) == view_extent(pts)
+    assert length_unit(pts, 0.7) == 0.7
+    cfg = DescriptorConfig()
+    assert np.array_equal(
+        view_spin_images(pts, cfg), view_spin_images(pts, replace(cfg, unit=view_extent(pts)))
+    )
+    assert not np.array_equal(
+        view_spin_images(pts, cfg), view_spin_images(pts, replace(cfg, unit=1.0))
+    )
+
+
+def test_local_to_global_image_with_a_known_support_adds_up_over_its_points():
+    """With the support fixed, a keypoint's image (× its point count) is the sum of
+    its points' bilinear contributions, so a cut removes only the cut points'
+    words; sized by the visible extent, the cut moves every bin as well."""
+    rng = np.random.default_rng(5)
+    pts = rng.normal(size=(300, 3)) * [0.3, 0.2, 0.1]
+    normals = estimate_normals(pts)
+    support = view_extent(pts)
+    kept = np.flatnonzero(pts[:, 0] >= 0.0)
+    cut = np.setdiff1d(np.arange(len(pts)), kept)
+    key = kept[:5]
+
+    def summed(idx, keys, s):
+        local_keys = np.searchsorted(idx, keys)
+        img = local_to_global_spin_images(pts[idx], normals[idx], local_keys, support=s)
+        return img * len(idx)
+
+    whole = summed(np.arange(len(pts)), key, support)
+    visible = summed(kept, key, support)
+    self_only = np.stack([summed(np.array([k]), np.array([k]), support)[0] for k in key])
+    removed = np.stack([summed(np.sort(np.append(cut, k)), np.array([k]), support)[0] for k in key])
+    assert np.allclose(visible + removed - self_only, whole)
+    rescaled = summed(kept, key, None)
+    assert not np.allclose(rescaled + removed - self_only, whole)

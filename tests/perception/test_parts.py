@@ -153,3 +153,14 @@ def test_local_spin_support_changes_only_the_spin_block(tmp_path) -> None:
     seg.teach_view(view)
     seg.save(tmp_path)
     assert PartSegmenter.load(tmp_path).config == config
+
+
+def test_a_known_unit_sizes_keypoints_and_support_and_scales_with_the_cloud() -> None:
+    view = generate_dataset(["mug"], 1, 1, seed=3)[0]
+    config = PartConfig(pinpoint=False, unit=0.5)
+    base = point_documents(view.points, config)
+    doubled = point_documents(2 * view.points, PartConfig(pinpoint=False, unit=1.0))
+    assert np.array_equal(base.keypoints, doubled.keypoints)
+    assert np.abs(base.counts - doubled.counts).max() <= 1  # rounding of equal images
+    measured = point_documents(view.points, PartConfig(pinpoint=False))
+    assert len(measured.keypoints) != len(base.keypoints)
