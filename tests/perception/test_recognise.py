@@ -184,3 +184,26 @@ def test_expert_argument_recognises_a_mug_without_handle_and_retracts(tmp_path) 
         again = loaded.see(body, kb, "o2")
     assert again.category == "cup"
     assert "expert argument" not in again.text
+
+
+def test_occlusion_bench_with_the_model_scale_writes_every_method(tmp_path) -> None:
+    """``bench/occlusion.py --scale model`` end to end on a tiny set: the issue's
+    JSON keys, accuracies in [0, 1], every held-out cloud counted once per test set,
+    and the protocol recorded."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    out = tmp_path / "occ.json"
+    bench = Path(__file__).resolve().parents[2] / "bench" / "occlusion.py"
+    args = "--folds 2 --per-category 2 --views 1 --categories mug,cup --clouds complete"
+    cmd = [sys.executable, str(bench), "--json", str(out), *args.split(), "--scale", "model"]
+    subprocess.run(cmd, check=True, capture_output=True)
+    result = json.loads(out.read_text())
+    methods = {"parts_aabl", "parts_aabl_local", "local_hdp", "good_nn"}
+    for key in ("complete", "occluded"):
+        assert set(result[key]) == methods
+        assert all(0.0 <= a <= 1.0 for a in result[key].values())
+        assert sum(f[key]["n"] for f in result["per_fold"]) == 4
+    assert result["protocol"]["scale"] == "model"
