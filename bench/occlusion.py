@@ -19,11 +19,12 @@ categories). Methods, all in the same run on the same folds:
   whole-object Local-HDP's) instead of the local-to-global ones, so that a cut
   changes mainly the keypoints near it.
 
-``--scale model`` normalises every cloud to unit extent before the rotation
-and cut (as ShapeNet's models are normalised as complete objects before
-§6.5.3.1 cuts them) and gives every method that unit for its voxel size and
-spin-image support (``DescriptorConfig.unit``, ``PartConfig.unit``); with the
-default ``--scale visible`` each method measures the visible cloud's extent,
+``--scale model`` (the default) normalises every cloud to unit extent before
+the rotation and cut (as ShapeNet's models are normalised as complete objects
+before §6.5.3.1 cuts them; chapter 4's Table 4.1 likewise sizes Local-HDP's
+descriptors in fixed lengths) and gives every method that unit for its voxel
+size and spin-image support (``DescriptorConfig.unit``, ``PartConfig.unit``);
+with ``--scale visible`` each method measures the visible cloud's extent,
 which the cut changes too. GOOD is scale-free either way.
 
 ``--clouds complete`` runs the same protocol on whole models sampled evenly
@@ -153,7 +154,7 @@ def main() -> None:
     ap.add_argument(
         "--scale",
         choices=("visible", "model"),
-        default="visible",
+        default="model",
         help="size descriptors by each visible cloud's extent, or normalise the complete "
         "clouds to unit extent before the cut and use that unit (ShapeNet-style)",
     )
