@@ -148,9 +148,7 @@ def point_documents(
     unit = length_unit(points, config.unit)
     keys = voxel_keypoints(points, config.voxel * unit)
     if config.spin_support is None:
-        spin = local_to_global_spin_images(
-            points, normals, keys, config.image_width, support=config.unit
-        )
+        spin = local_to_global_spin_images(points, normals, keys, config.image_width, support=unit)
     else:
         support = config.spin_support * unit
         spin = spin_images(points, normals, keys, support, config.image_width, -1.0)

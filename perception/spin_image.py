@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from perception.keypoints import view_extent
+from perception.keypoints import length_unit
 
 
 def _accumulate(
@@ -108,7 +108,7 @@ def local_to_global_spin_images(
     distance, and unchanged by rigid motions), so every point falls in every
     keypoint's image; or ``support``, the complete object's extent when it is
     known (a cut object then keeps its bins). All normals are kept by default."""
-    support = view_extent(points) if support is None else support
+    support = length_unit(points, support)
     m, n = len(keypoints), len(points)
     rows = np.repeat(np.arange(m), n)
     cols = np.tile(np.arange(n), m)

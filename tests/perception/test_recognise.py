@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 from typer.testing import CliRunner
@@ -190,11 +195,6 @@ def test_occlusion_bench_with_the_model_scale_writes_every_method(tmp_path) -> N
     """``bench/occlusion.py --scale model`` end to end on a tiny set: the issue's
     JSON keys, accuracies in [0, 1], every held-out cloud counted once per test set,
     and the protocol recorded."""
-    import json
-    import subprocess
-    import sys
-    from pathlib import Path
-
     out = tmp_path / "occ.json"
     bench = Path(__file__).resolve().parents[2] / "bench" / "occlusion.py"
     args = "--folds 2 --per-category 2 --views 1 --categories mug,cup --clouds complete"
