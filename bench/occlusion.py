@@ -30,7 +30,11 @@ which the cut changes too. GOOD is scale-free either way.
 ``--clouds complete`` runs the same protocol on whole models sampled evenly
 over their surface (:func:`perception.synthetic.generate_complete`; ``--views``
 is then the number of samples per instance), the kind of cloud of the thesis's
-ShapeNet experiment; the default is single camera views.
+ShapeNet experiment; the default is single camera views. Whole models carry
+their surface normals (:attr:`perception.synthetic.View.normals`), which every
+method's spin images use and the cut rotates with the points; ``--normals
+estimated`` drops them, so that every method estimates them by PCA as on camera
+views (the protocol of the runs before stop 16).
 
 Output JSON: ``{"complete": {method: accuracy}, "occluded": {method: accuracy},
 "per_fold": [...], "protocol": {...}, "seconds": ...}`` (means over folds).
@@ -41,6 +45,7 @@ Output JSON: ``{"complete": {method: accuracy}, "occluded": {method: accuracy},
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -61,7 +66,7 @@ from perception.keypoints import view_extent  # noqa: E402
 from perception.local_hdp import LocalHDP  # noqa: E402
 from perception.parts import PartConfig, PartSegmenter  # noqa: E402
 from perception.peers import NearestNeighbour  # noqa: E402
-from perception.recognise import Recogniser, occlude  # noqa: E402
+from perception.recognise import Recogniser, occlusion_cut  # noqa: E402
 from perception.synthetic import CATEGORIES, CLOUDS, View  # noqa: E402
 
 METHODS = ("parts_aabl", "parts_aabl_local", "local_hdp", "good_nn")
@@ -80,8 +85,16 @@ def _recognisers(unit: float | None) -> dict[str, Recogniser]:
 
 def normalised(view: View) -> View:
     """The view scaled to unit extent (ShapeNet-style normalisation of the whole model)."""
-    points = view.points / view_extent(view.points)
-    return View(points, view.parts, view.category, view.part_names, view.instance, view.view)
+    return dataclasses.replace(view, points=view.points / view_extent(view.points))
+
+
+def occluded(view: View, rng: np.random.Generator) -> View:
+    """The view rotated and cut (:func:`perception.recognise.occlusion_cut`); its
+    part labels and normals, if any, follow the points it keeps."""
+    rotation, keep = occlusion_cut(view.points, rng)
+    normals = None if view.normals is None else (view.normals @ rotation)[keep]
+    points = (view.points @ rotation)[keep]
+    return dataclasses.replace(view, points=points, parts=view.parts[keep], normals=normals)
 
 
 console = Console(stderr=True)
@@ -126,7 +139,7 @@ def run_fold(
         hits: dict[str, list[bool]] = {m: [] for m in recognisers}
         for v in views:
             for m, rec in recognisers.items():
-                hits[m].append(rec.see(v.points).category == v.category)
+                hits[m].append(rec.see(v.points, normals=v.normals).category == v.category)
             step()
         pairs = list(zip(xs, truth, strict=True))
         out[name] = {m: float(np.mean(h)) for m, h in hits.items()} | {
@@ -158,10 +171,18 @@ def main() -> None:
         help="size descriptors by each visible cloud's extent, or normalise the complete "
         "clouds to unit extent before the cut and use that unit (ShapeNet-style)",
     )
+    ap.add_argument(
+        "--normals",
+        choices=("surface", "estimated"),
+        default="surface",
+        help="whole models: use their surface normals, or drop them and estimate by PCA",
+    )
     a = ap.parse_args()
     start = time.perf_counter()
     categories = a.categories.split(",")
     views = CLOUDS[a.clouds](categories, a.per_category, a.views, seed=a.seed)
+    if a.normals == "estimated":
+        views = [dataclasses.replace(v, normals=None) for v in views]
     unit = None
     if a.scale == "model":
         views, unit = [normalised(v) for v in views], 1.0
@@ -182,11 +203,7 @@ def main() -> None:
             progress.update(task, description=f"fold {k + 1}/{a.folds}")
             test = [v for v in views if folds[(v.category, v.instance)] == k]
             train = [v for v in views if folds[(v.category, v.instance)] != k]
-            occluded = [
-                View(occlude(v.points, rng), v.parts, v.category, v.part_names, v.instance, v.view)
-                for v in test
-            ]
-            tests = {"complete": test, "occluded": occluded}
+            tests = {"complete": test, "occluded": [occluded(v, rng) for v in test]}
             r = run_fold(train, tests, lambda: progress.advance(task), unit)
             r["seconds"] = round(time.perf_counter() - t0, 1)
             per_fold.append(r)

@@ -23,8 +23,10 @@ The offline and curve data are seed ``--seed`` (0), the open-ended data seed
 runs everything on whole models sampled evenly over their surface
 (:func:`perception.synthetic.generate_complete`, the kind of cloud of the
 thesis's ShapeNet experiments; ``--views`` / ``--oe-views`` then count samples
-per instance) instead of single camera views; ``--voxel`` sets the keypoint
-voxel (fraction of the extent) of every configuration.
+per instance) instead of single camera views; those carry their surface
+normals, which ``--normals estimated`` drops (PCA estimates instead, the
+protocol before stop 16). ``--voxel`` sets the keypoint voxel (fraction of the
+extent) of every configuration.
 
     python bench/parts.py --json bench/parts.json --plots bench/parts_plots
 """
@@ -32,6 +34,7 @@ voxel (fraction of the extent) of every configuration.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -103,7 +106,7 @@ def offline(
         n_teach += len(train)
         for v in test:
             start = time.perf_counter()
-            s = seg.segment(v.points, v.category)
+            s = seg.segment(v.points, v.category, v.normals)
             t_seg.append(time.perf_counter() - start)
             start = time.perf_counter()
             c = cleanup(v.points, s)
@@ -153,7 +156,7 @@ def curve(
             ]
             seg = _train(chosen, config)
             for v in test:
-                s = seg.segment(v.points, v.category)
+                s = seg.segment(v.points, v.category, v.normals)
                 iou = part_iou(_truth(v), [p for _, p in s.point_parts()], v.part_names)
                 per_cat.setdefault(v.category, []).append(float(np.mean(list(iou.values()))))
             progress.advance(task)
@@ -277,6 +280,12 @@ def main() -> None:
         action="store_false",
         help="skip the frame-search runs (an extension beyond the thesis)",
     )
+    ap.add_argument(
+        "--normals",
+        choices=("surface", "estimated"),
+        default="surface",
+        help="whole models: use their surface normals, or drop them and estimate by PCA",
+    )
     a = ap.parse_args()
     base = PartConfig(voxel=a.voxel)
     search = PartConfig(voxel=a.voxel, frame_search=True)
@@ -285,8 +294,11 @@ def main() -> None:
     plots.mkdir(parents=True, exist_ok=True)
     wall = time.perf_counter()
     views = make(list(CATEGORIES), a.per_category, a.views, seed=a.seed)
-    splits = _folds(views, a.per_category, a.folds, a.seed)
     oe_views = make(list(CATEGORIES), a.oe_per_category, a.oe_views, seed=a.oe_seed)
+    if a.normals == "estimated":
+        views = [dataclasses.replace(v, normals=None) for v in views]
+        oe_views = [dataclasses.replace(v, normals=None) for v in oe_views]
+    splits = _folds(views, a.per_category, a.folds, a.seed)
     with Progress(console=console, transient=True) as progress:
         off, shown = offline(splits, progress, base)
         ext = offline(splits, progress, search)[0] if a.extension else None

@@ -60,7 +60,7 @@ def describe(
     task = progress.add_task("descriptors", total=len(views)) if progress else None
     spins, goods = [], []
     for v in views:
-        spins.append(view_spin_images(v.points, config))
+        spins.append(view_spin_images(v.points, config, v.normals))
         goods.append(view_good(v.points, config))
         if progress is not None:
             progress.advance(task)

@@ -17,7 +17,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from perception.good import good_descriptor
-from perception.keypoints import estimate_normals, length_unit, voxel_keypoints
+from perception.keypoints import length_unit, surface_normals, voxel_keypoints
 from perception.spin_image import spin_images
 
 
@@ -36,12 +36,15 @@ class DescriptorConfig:
 
 
 def view_spin_images(
-    points: np.ndarray, config: DescriptorConfig = DescriptorConfig()
+    points: np.ndarray,
+    config: DescriptorConfig = DescriptorConfig(),
+    normals: np.ndarray | None = None,
 ) -> np.ndarray:
     """Spin images at the voxel-grid keypoints of one view (§4.3.1), computed on
-    the original cloud: array (n_keypoints, (w+1)(2w+1))."""
+    the original cloud: array (n_keypoints, (w+1)(2w+1)). ``normals``: the
+    cloud's own surface normals (a whole model's), else estimated."""
     diag = length_unit(points, config.unit)
-    normals = estimate_normals(points, config.normal_k)
+    normals = surface_normals(points, normals, config.normal_k)
     keys = voxel_keypoints(points, config.voxel * diag)
     return spin_images(
         points,

@@ -3,6 +3,10 @@
 Open3D reads PLY and XYZ but drops PCD fields it does not know (the mOSD
 ``label`` field), so PCD is parsed here; ``binary_compressed`` data is LZF
 (Lehmann's format, as PCL writes it) and decoded by :func:`lzf_decompress`.
+Normals are kept when the file has them (PCD fields ``normal_x normal_y
+normal_z``, as PCL writes ``PointNormal``; PLY ``nx ny nz``): a cloud sampled
+from a mesh carries its surface's normals, which the descriptors then use
+instead of estimating them (:func:`perception.keypoints.surface_normals`).
 """
 
 from __future__ import annotations
@@ -22,13 +26,15 @@ class Cloud:
     """Points (N, 3) in metres with optional per-point integer ``labels``.
 
     ``index`` is each point's position in the file (pixel index for organised
-    clouds), ``shape`` the file's (height, width)."""
+    clouds), ``shape`` the file's (height, width), ``normals`` (N, 3) the
+    file's surface normals if it has them."""
 
     points: np.ndarray
     labels: np.ndarray | None = None
     index: np.ndarray | None = None
     shape: tuple[int, int] | None = None
     meta: dict[str, str] = field(default_factory=dict)
+    normals: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.points)
@@ -36,7 +42,14 @@ class Cloud:
     def subset(self, mask: np.ndarray) -> Cloud:
         """The points selected by a boolean mask or index array."""
         pick = lambda a: None if a is None else a[mask]  # noqa: E731
-        return Cloud(self.points[mask], pick(self.labels), pick(self.index), self.shape, self.meta)
+        return Cloud(
+            self.points[mask],
+            pick(self.labels),
+            pick(self.index),
+            self.shape,
+            self.meta,
+            pick(self.normals),
+        )
 
 
 def lzf_decompress(data: bytes, out_len: int) -> bytes:
@@ -123,58 +136,92 @@ def read_pcd_fields(path: str | Path) -> tuple[dict[str, np.ndarray], dict[str, 
 
 
 def read_cloud(path: str | Path, *, drop_invalid: bool = True, label_field: str = "label") -> Cloud:
-    """Read PCD (own parser, keeps ``label_field``), PLY or XYZ (Open3D)."""
+    """Read PCD (own parser, keeps ``label_field``), PLY or XYZ (Open3D), with the
+    file's normals if every point has one (``None`` otherwise, and they are
+    estimated). Points with a non-finite coordinate are dropped unless
+    ``drop_invalid`` is off."""
     path = Path(path)
     if path.suffix.lower() == ".pcd":
         fields, header = read_pcd_fields(path)
         pts = np.stack([fields[c] for c in "xyz"], axis=1).astype(np.float64)
         labels = fields[label_field].astype(np.int64) if label_field in fields else None
         width, height = int(header["WIDTH"][0]), int(header["HEIGHT"][0])
-        cloud = Cloud(pts, labels, np.arange(len(pts)), (height, width))
+        names = ("normal_x", "normal_y", "normal_z")
+        normals = (
+            np.stack([fields[c] for c in names], axis=1).astype(np.float64)
+            if all(c in fields for c in names)
+            else None
+        )
+        cloud = Cloud(pts, labels, np.arange(len(pts)), (height, width), normals=normals)
     else:
         import open3d as o3d
 
         pcd = o3d.io.read_point_cloud(str(path))
         pts = np.asarray(pcd.points, dtype=np.float64)
-        cloud = Cloud(pts, None, np.arange(len(pts)), (1, len(pts)))
+        normals = np.asarray(pcd.normals, dtype=np.float64) if pcd.has_normals() else None
+        cloud = Cloud(pts, None, np.arange(len(pts)), (1, len(pts)), normals=normals)
     if drop_invalid:
         cloud = cloud.subset(np.isfinite(cloud.points).all(axis=1))
+    n = cloud.normals
+    if n is not None and not (np.isfinite(n).all() and np.linalg.norm(n, axis=1).min() > 0):
+        cloud.normals = None  # some points lack a normal: estimate them all instead
     return cloud
 
 
-def write_pcd(path: str | Path, points: np.ndarray, labels: np.ndarray | None = None) -> None:
-    """Write a binary PCD with fields ``x y z`` (float32) and optional ``label`` (uint32)."""
-    n = len(points)
-    cols = [("x", "<f4"), ("y", "<f4"), ("z", "<f4")]
+def _records(
+    points: np.ndarray,
+    normals: np.ndarray | None,
+    labels: np.ndarray | None,
+    normal_names: tuple[str, str, str],
+    label_type: str,
+) -> np.ndarray:
+    """One float32 record per point: x y z, the normals if given, then the label."""
+    cols = [(c, "<f4") for c in "xyz"]
+    if normals is not None:
+        cols += [(c, "<f4") for c in normal_names]
     if labels is not None:
-        cols.append(("label", "<u4"))
-    rec = np.zeros(n, dtype=cols)
+        cols.append(("label", label_type))
+    rec = np.zeros(len(points), dtype=cols)
     for i, c in enumerate("xyz"):
         rec[c] = points[:, i]
+    if normals is not None:
+        for i, c in enumerate(normal_names):
+            rec[c] = normals[:, i]
     if labels is not None:
         rec["label"] = labels
-    names = " ".join(c for c, _ in cols)
+    return rec
+
+
+def write_pcd(
+    path: str | Path,
+    points: np.ndarray,
+    labels: np.ndarray | None = None,
+    normals: np.ndarray | None = None,
+) -> None:
+    """Write a binary PCD with fields ``x y z`` (float32), optional ``normal_x
+    normal_y normal_z`` (float32) and optional ``label`` (uint32)."""
+    rec = _records(points, normals, labels, ("normal_x", "normal_y", "normal_z"), "<u4")
+    names = rec.dtype.names
+    n = len(rec)
     header = (
         "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n"
-        f"FIELDS {names}\nSIZE {' '.join('4' for _ in cols)}\n"
-        f"TYPE {' '.join('U' if c == 'label' else 'F' for c, _ in cols)}\n"
-        f"COUNT {' '.join('1' for _ in cols)}\nWIDTH {n}\nHEIGHT 1\n"
+        f"FIELDS {' '.join(names)}\nSIZE {' '.join('4' for _ in names)}\n"
+        f"TYPE {' '.join('U' if c == 'label' else 'F' for c in names)}\n"
+        f"COUNT {' '.join('1' for _ in names)}\nWIDTH {n}\nHEIGHT 1\n"
         f"VIEWPOINT 0 0 0 1 0 0 0\nPOINTS {n}\nDATA binary\n"
     )
     Path(path).write_bytes(header.encode("ascii") + rec.tobytes())
 
 
-def write_ply(path: str | Path, points: np.ndarray, labels: np.ndarray | None = None) -> None:
-    """Write a binary little-endian PLY with float x y z and optional int ``label``."""
-    n = len(points)
-    cols = [("x", "<f4"), ("y", "<f4"), ("z", "<f4")]
-    if labels is not None:
-        cols.append(("label", "<i4"))
-    rec = np.zeros(n, dtype=cols)
-    for i, c in enumerate("xyz"):
-        rec[c] = points[:, i]
-    if labels is not None:
-        rec["label"] = labels
-    props = "".join(f"property {'int' if c == 'label' else 'float'} {c}\n" for c, _ in cols)
-    header = f"ply\nformat binary_little_endian 1.0\nelement vertex {n}\n{props}end_header\n"
+def write_ply(
+    path: str | Path,
+    points: np.ndarray,
+    labels: np.ndarray | None = None,
+    normals: np.ndarray | None = None,
+) -> None:
+    """Write a binary little-endian PLY with float x y z, optional float
+    ``nx ny nz`` and optional int ``label``."""
+    rec = _records(points, normals, labels, ("nx", "ny", "nz"), "<i4")
+    props = "".join(f"property {'int' if c == 'label' else 'float'} {c}\n" for c in rec.dtype.names)
+    header = f"ply\nformat binary_little_endian 1.0\nelement vertex {len(rec)}\n{props}end_header\n"
     Path(path).write_bytes(header.encode("ascii") + rec.tobytes())

@@ -54,3 +54,26 @@ def estimate_normals(
     flip = np.einsum("ij,ij->i", normals, vp - points) < 0
     normals[flip] *= -1
     return normals
+
+
+def surface_normals(
+    points: np.ndarray, normals: np.ndarray | None = None, k: int = 12
+) -> np.ndarray:
+    """The cloud's own unit normals when it has them, else :func:`estimate_normals`.
+
+    A model sampled from a mesh carries the mesh's normals — the thesis samples
+    its clouds from meshes (§4.4.2: ball-pivoting meshes of the Washington
+    views; §6.5: ShapeNet models) — while a depth camera's view has none. On a
+    whole model of 2,048 points the PCA estimate fails where a part is about
+    as thin as the point spacing (a table top, a chair's back: both faces fall
+    in one neighbourhood), so known normals are used as they are (outward, not
+    re-flipped)."""
+    if normals is None:
+        return estimate_normals(points, k)
+    normals = np.asarray(normals, dtype=float)
+    if normals.shape != points.shape:
+        raise ValueError(f"normals have shape {normals.shape}, the points {points.shape}")
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    if not np.all(length > 0):
+        raise ValueError(f"{int(np.sum(length == 0))} normals have zero length")
+    return normals / length

@@ -80,7 +80,7 @@ def _parts_of_view(view: View) -> list[str]:
 
 def view_score(segmenter: PartSegmenter, view: View) -> float:
     """Part-wise mIoU of ``view`` segmented with its category known."""
-    seg = segmenter.segment(view.points, view.category)
+    seg = segmenter.segment(view.points, view.category, view.normals)
     predicted = [part for _, part in seg.point_parts()]
     truth = [view.part_names[i] for i in view.parts]
     return mean_iou(truth, predicted, view.part_names)

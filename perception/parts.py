@@ -18,6 +18,18 @@ documents from every view; here they form one chunk of the online update
 label is computed in one batched :func:`perception.hdp.doc_e_step`. The
 hyper-parameters are :class:`perception.local_hdp.HDPConfig`'s.
 
+Normals: the spin image's axis is the keypoint's surface normal. A cloud
+that carries its surface's normals (a whole model sampled from its mesh, as
+the thesis's ShapeNet and ball-pivoted clouds are; :attr:`View.normals`) uses
+them; others (camera views) estimate them by PCA of 12 neighbours. On whole
+models of 2,048 points the estimate fails where a part is about as thin as the
+point spacing — 42 % of a table's and 47 % of a chair's estimated normals lie
+more than 30° off the surface's — and validation mIoU (seed 1, whole models,
+8 instances, 2-fold, voxel 0.035) rose from 0.869 to 0.904 with the models'
+own normals (bowl 0.66 → 0.85, chair 0.64 → 0.73; knife 0.94 → 0.91). They
+are used as given (outward); flipping them towards the centroid, as the
+estimate is, gave 0.901.
+
 Metrics (§6.5.2): per-part IoU and the mean over a category's parts with the
 ShapeNet convention — a part absent from both prediction and truth has IoU 1.
 
@@ -85,7 +97,7 @@ from scipy.spatial import cKDTree
 
 from perception.good import pinpoint_descriptors
 from perception.hdp import OnlineHDP, doc_e_step
-from perception.keypoints import estimate_normals, length_unit, voxel_keypoints
+from perception.keypoints import length_unit, surface_normals, voxel_keypoints
 from perception.local_hdp import HDPConfig
 from perception.spin_image import local_to_global_spin_images, spin_images
 from perception.synthetic import View
@@ -138,13 +150,16 @@ def point_documents(
     points: np.ndarray,
     config: PartConfig = PartConfig(),
     frames: Sequence[tuple[float, float]] = ((1.0, 1.0),),
+    normals: np.ndarray | None = None,
 ) -> PointDocuments | list[PointDocuments]:
     """§6.4.1–6.4.2: one bag of words per voxel-grid keypoint — the spin image
     bins, then (with ``config.pinpoint``) the pinpoint bins, the spin image
     scaled to carry ``quantum`` counts and the pinpoint descriptor
     ``pinpoint_weight · quantum``, rounded to integers. With several
-    ``frames`` (pinpoint axis signs) a list, one per frame, sharing the spin block."""
-    normals = estimate_normals(points, config.normal_k)
+    ``frames`` (pinpoint axis signs) a list, one per frame, sharing the spin block.
+    ``normals``: the cloud's own normals (a whole model's), else estimated
+    (:func:`perception.keypoints.surface_normals`)."""
+    normals = surface_normals(points, normals, config.normal_k)
     unit = length_unit(points, config.unit)
     keys = voxel_keypoints(points, config.voxel * unit)
     if config.spin_support is None:
@@ -212,22 +227,23 @@ class PartSegmenter:
     documents: dict[Label, int] = field(default_factory=dict)
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
-    def _documents(self, points: np.ndarray) -> list[PointDocuments]:
+    def _documents(
+        self, points: np.ndarray, normals: np.ndarray | None = None
+    ) -> list[PointDocuments]:
         """:func:`point_documents` in every frame searched (one unless
         ``config.frame_search``), remembered for the last few clouds (a view
         the teacher corrects is taught right after it was segmented)."""
         points = np.ascontiguousarray(points, dtype=float)
-        key = (
-            points.shape,
-            hashlib.blake2b(points.tobytes(), digest_size=16).digest(),
-            self.config,
-        )
+        digest = hashlib.blake2b(points.tobytes(), digest_size=16)
+        if normals is not None:
+            digest.update(np.ascontiguousarray(normals, dtype=float).tobytes())
+        key = (points.shape, normals is None, digest.digest(), self.config)
         if key not in self._cache:
             while len(self._cache) >= 4:
                 self._cache.pop(next(iter(self._cache)))
             search = self.config.frame_search and self.config.pinpoint
             frames = FRAMES if search else FRAMES[:1]
-            docs = point_documents(points, self.config, frames)
+            docs = point_documents(points, self.config, frames, normals)
             self._cache[key] = docs if search else [docs]
         return self._cache[key]
 
@@ -253,11 +269,18 @@ class PartSegmenter:
             **asdict(self.hdp),
         )
 
-    def teach(self, points: np.ndarray, parts: Sequence[str], category: str) -> None:
+    def teach(
+        self,
+        points: np.ndarray,
+        parts: Sequence[str],
+        category: str,
+        normals: np.ndarray | None = None,
+    ) -> None:
         """Teach a labelled cloud: ``parts[i]`` names point ``i``'s part. Each
         part's keypoint documents update only that part's model (new labels are
-        created on the fly), in chunks of ``chunk`` with |c| = documents so far."""
-        frames = self._documents(points)
+        created on the fly), in chunks of ``chunk`` with |c| = documents so far.
+        ``normals``: the cloud's own surface normals, if it has them."""
+        frames = self._documents(points, normals)
         names = np.asarray(parts, dtype=object)[frames[0].keypoints]
         docs = frames[0]
         known = [(category, str(p)) in self.models for p in names]
@@ -301,8 +324,9 @@ class PartSegmenter:
                         stats[i] = model.last_stats
 
     def teach_view(self, view: View) -> None:
-        """:meth:`teach` with a synthetic view's own part names."""
-        self.teach(view.points, [view.part_names[i] for i in view.parts], view.category)
+        """:meth:`teach` with a synthetic view's own part names (and normals)."""
+        parts = [view.part_names[i] for i in view.parts]
+        self.teach(view.points, parts, view.category, view.normals)
 
     def loglik(self, counts: np.ndarray, labels: Sequence[Label]) -> np.ndarray:
         """Score (``self.score``; the variational bound by default) of each document
@@ -377,13 +401,19 @@ class PartSegmenter:
             out.documents[(category, part)] = documents
         return out
 
-    def segment(self, points: np.ndarray, category: str | None = None) -> Segmentation:
+    def segment(
+        self,
+        points: np.ndarray,
+        category: str | None = None,
+        normals: np.ndarray | None = None,
+    ) -> Segmentation:
         """Label every point; with ``category`` only that category's parts compete
-        (ShapeNet-style evaluation, category known), otherwise every label."""
+        (ShapeNet-style evaluation, category known), otherwise every label.
+        ``normals``: the cloud's own surface normals, if it has them."""
         if not self.models:
             raise ValueError("nothing taught yet")
         labels = [lab for lab in self.labels if category is None or lab[0] == category]
-        frames = self._documents(points)
+        frames = self._documents(points, normals)
         lls = [self.loglik(f.counts, labels) for f in frames]
         ll = lls[int(np.argmax([x.max(axis=1).sum() for x in lls]))]
         docs = frames[0]
@@ -420,7 +450,7 @@ def mean_iou(truth: Sequence[str], predicted: Sequence[str], parts: Sequence[str
 
 def view_miou(segmenter: PartSegmenter, view: View) -> float:
     """mIoU of one synthetic view segmented with its category known."""
-    seg = segmenter.segment(view.points, view.category)
+    seg = segmenter.segment(view.points, view.category, view.normals)
     predicted = [part for _, part in seg.point_parts()]
     truth = [view.part_names[i] for i in view.parts]
     return mean_iou(truth, predicted, view.part_names)

@@ -168,15 +168,28 @@ def explanation_text(expl: PredictionExplanation, scores: dict[str, float] | Non
     return text
 
 
-def occlude(points: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """§6.5.3.1: rotate randomly in 3D, then drop the points left of a plane
-    parallel to yz at a random x in [min + (max−min)/4, max − (max−min)/4]."""
+def occlusion_cut(points: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """§6.5.3.1: a random 3-D rotation ``R`` (the cloud becomes ``points @ R``)
+    and the mask of the points kept: those right of a plane parallel to yz at
+    a random x in [min + (max−min)/4, max − (max−min)/4] of the rotated cloud.
+
+    ``R`` is uniform over the rotations: the QR factor of a Gaussian matrix with
+    the signs of R's diagonal fixed is uniform over O(3), and its last column is
+    negated when the determinant is −1 — before stop 16 those draws were
+    reflections, which mirror the object."""
     q, r = np.linalg.qr(rng.standard_normal((3, 3)))
-    rotated = points @ (q * np.sign(np.diag(r)))
-    x = rotated[:, 0]
+    rotation = q * np.sign(np.diag(r))
+    rotation[:, 2] *= np.sign(np.linalg.det(rotation))
+    x = (points @ rotation)[:, 0]
     lo, hi = x.min(), x.max()
     cut = rng.uniform(lo + (hi - lo) / 4, hi - (hi - lo) / 4)
-    return rotated[x >= cut]
+    return rotation, x >= cut
+
+
+def occlude(points: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """The points an :func:`occlusion_cut` leaves, rotated."""
+    rotation, keep = occlusion_cut(points, rng)
+    return (points @ rotation)[keep]
 
 
 def expert_citations(kb, x: dict[str, str], conclusion: str | None) -> list[str]:
@@ -293,9 +306,10 @@ class Recogniser:
     min_share: float = MIN_SHARE
     teach_from_segmentation: bool = False
 
-    def segment(self, points: np.ndarray) -> Segmentation:
-        """Every taught (category, part) label competing (no clean-up)."""
-        return self.segmenter.segment(points)
+    def segment(self, points: np.ndarray, normals: np.ndarray | None = None) -> Segmentation:
+        """Every taught (category, part) label competing (no clean-up);
+        ``normals``: the cloud's own surface normals, if it has them."""
+        return self.segmenter.segment(points, normals=normals)
 
     def interpret(self, points: np.ndarray, seg: Segmentation) -> tuple[str, Segmentation]:
         """The best-explaining category and the segmentation into its parts."""
@@ -304,34 +318,48 @@ class Recogniser:
         return category, cleanup(points, own) if self.clean and len(own.labels) > 1 else own
 
     def observe(
-        self, points: np.ndarray
+        self, points: np.ndarray, normals: np.ndarray | None = None
     ) -> tuple[dict[str, str], list[PartFact], tuple[Segmentation, dict[str, float]]]:
         """The AABL instance, the part facts, the interpreted segmentation and the
         category scores of a cloud."""
-        seg = self.segment(points)
+        seg = self.segment(points, normals)
         scores = category_scores(seg)
         category, own = self.interpret(points, seg)
         facts = part_facts(own, self.min_share, full=seg)
         return features(facts, category), facts, (own, scores)
 
-    def teach(self, points: np.ndarray, parts: list[str], category: str) -> None:
+    def teach(
+        self,
+        points: np.ndarray,
+        parts: list[str],
+        category: str,
+        normals: np.ndarray | None = None,
+    ) -> None:
         """Teach the parts of a labelled cloud, then AABL its category from its
         labelled parts (or, with ``teach_from_segmentation``, from what the
         updated segmenter makes of it); open-ended: new categories and parts at
         any time."""
-        self.segmenter.teach(points, parts, category)
+        self.segmenter.teach(points, parts, category, normals)
         if self.teach_from_segmentation:
-            x = self.observe(points)[0]
+            x = self.observe(points, normals)[0]
         else:
             x = taught_features(list(parts), category)
         self.learner.learn_one(x, category)
 
     def teach_view(self, view: View) -> None:
-        self.teach(view.points, [view.part_names[i] for i in view.parts], view.category)
+        parts = [view.part_names[i] for i in view.parts]
+        self.teach(view.points, parts, view.category, view.normals)
 
-    def see(self, points: np.ndarray, kb=None, object_id: str = "o") -> Seen:
-        """Segment, write part facts to ``kb`` (when given), predict and explain."""
-        x, facts, (own, scores) = self.observe(points)
+    def see(
+        self,
+        points: np.ndarray,
+        kb=None,
+        object_id: str = "o",
+        normals: np.ndarray | None = None,
+    ) -> Seen:
+        """Segment, write part facts to ``kb`` (when given), predict and explain;
+        ``normals``: the cloud's own surface normals, if it has them."""
+        x, facts, (own, scores) = self.observe(points, normals)
         expl = explain_prediction(self.learner, x)
         text = explanation_text(expl, scores)
         if kb is not None:

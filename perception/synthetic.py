@@ -31,6 +31,9 @@ class View:
     part_names: tuple[str, ...]
     instance: int
     view: int
+    normals: np.ndarray | None = None
+    """The surface's outward normals at the points (whole models, sampled from
+    the object's surfaces); ``None`` for camera views, as from a depth sensor."""
 
 
 # -- primitive surfaces (local frame, axis along +z from z=0) ---------------------------
@@ -412,13 +415,15 @@ def generate_complete(
     """ShapeNet-style complete clouds (thesis §6.5): the instances of
     :func:`generate_dataset` (same ``seed``), each sampled ``samples`` times
     evenly over its whole surface (:func:`even_sample`, ``target_points``
-    points), centred on the centroid, no noise; ``View.view`` numbers the samples."""
+    points), centred on the centroid, no noise, with the surface's outward
+    normals at the points (as clouds sampled from ShapeNet's meshes);
+    ``View.view`` numbers the samples."""
     out = []
-    for cat, inst, rng, (pts, _, lab, names) in _instances(categories, per_category, seed):
+    for cat, inst, rng, (pts, nrm, lab, names) in _instances(categories, per_category, seed):
         for v in range(samples):
             idx = even_sample(pts, target_points, rng)
             cloud = pts[idx] - pts[idx].mean(axis=0)
-            out.append(View(cloud, lab[idx], cat, names, inst, v))
+            out.append(View(cloud, lab[idx], cat, names, inst, v, nrm[idx]))
     return out
 
 

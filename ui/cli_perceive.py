@@ -40,9 +40,9 @@ def synth(
         ),
     ] = False,
 ) -> None:
-    """Write labelled partial views (or, with ``--complete``, whole models):
-    DIR/<category>/<instance>_<view>.<fmt> with a per-point ``label`` field (part
-    index) and DIR/parts.json (part names)."""
+    """Write labelled partial views (or, with ``--complete``, whole models, with
+    their surface normals): DIR/<category>/<instance>_<view>.<fmt> with a
+    per-point ``label`` field (part index) and DIR/parts.json (part names)."""
     if fmt not in ("pcd", "ply"):
         raise typer.BadParameter("--format must be pcd or ply")
     write = write_pcd if fmt == "pcd" else write_ply
@@ -50,7 +50,7 @@ def synth(
     for v in CLOUDS["complete" if complete else "views"](None, per_category, views, seed):
         folder = out_dir / v.category
         folder.mkdir(parents=True, exist_ok=True)
-        write(folder / f"{v.instance:03d}_{v.view:02d}.{fmt}", v.points, v.parts)
+        write(folder / f"{v.instance:03d}_{v.view:02d}.{fmt}", v.points, v.parts, v.normals)
         parts[v.category] = list(v.part_names)
     (out_dir / "parts.json").write_text(json.dumps(parts, indent=1) + "\n")
     kind = "complete samples" if complete else "views"

@@ -54,9 +54,11 @@ def see(
     ] = None,
 ) -> None:
     """Segment parts, record them in the KB, recognise the category and explain it."""
-    points = read_cloud(cloud).points
+    read = read_cloud(cloud)
+    points = read.points
     with KnowledgeBase(kb) as store:
-        seen = Recogniser.load(model, store).see(points, store, object_id or cloud.stem)
+        recogniser = Recogniser.load(model, store)
+        seen = recogniser.see(points, store, object_id or cloud.stem, read.normals)
     out.print(seen.text)
     if png is not None:
         drawn = render_segmentations([recognised(points, seen, cloud.name)], png)

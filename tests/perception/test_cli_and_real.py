@@ -47,6 +47,9 @@ def test_data_synth_complete_writes_whole_models(tmp_path):
     # a whole model: both parts present, centred on the origin (no camera frame)
     assert set(np.unique(cloud.labels)) == {0, 1}
     assert np.allclose(cloud.points.mean(axis=0), 0.0, atol=1e-4)
+    # with the surfaces' unit normals, which the descriptors then use
+    assert cloud.normals is not None
+    np.testing.assert_allclose(np.linalg.norm(cloud.normals, axis=1), 1.0, atol=1e-6)
 
 
 def test_perceive_eval_json_tiny(tmp_path, monkeypatch):

@@ -7,7 +7,13 @@ from scipy.spatial.transform import Rotation
 from perception.features import DescriptorConfig, view_spin_images
 from perception.good import good_descriptor, pinpoint_descriptors
 from perception.io import read_cloud
-from perception.keypoints import estimate_normals, length_unit, view_extent, voxel_keypoints
+from perception.keypoints import (
+    estimate_normals,
+    length_unit,
+    surface_normals,
+    view_extent,
+    voxel_keypoints,
+)
 from perception.reference_frame import pca_frame
 from perception.spin_image import local_to_global_spin_images, spin_images
 
@@ -147,3 +153,28 @@ def test_local_to_global_image_with_a_known_support_adds_up_over_its_points():
     assert np.allclose(visible + removed - self_only, whole)
     rescaled = summed(kept, key, None)
     assert not np.allclose(rescaled + removed - self_only, whole)
+
+
+def test_surface_normals_are_the_clouds_own_else_estimated():
+    pts = np.random.default_rng(6).normal(size=(300, 3))
+    assert np.array_equal(surface_normals(pts), estimate_normals(pts))
+    given = np.tile([0.0, 0.0, 2.0], (300, 1))
+    np.testing.assert_allclose(surface_normals(pts, given), given / 2.0)
+    with pytest.raises(ValueError, match="shape"):
+        surface_normals(pts, given[:10])
+    with pytest.raises(ValueError, match="zero length"):
+        surface_normals(pts, np.zeros((300, 3)))
+
+
+def test_pca_normals_fail_on_the_thin_top_of_a_whole_table():
+    """Why whole models use their own normals: with 2,048 points a table top is
+    about as thick as the point spacing, so PCA neighbourhoods hold both faces and
+    many estimated normals lie far off the surface's (a mug's are mostly right)."""
+    from perception.synthetic import generate_complete
+
+    def wrong_share(category: str) -> float:
+        v = generate_complete([category], per_category=1, samples=1, seed=1)[0]
+        cos = np.abs(np.einsum("ij,ij->i", estimate_normals(v.points), v.normals))
+        return float(np.mean(cos < np.cos(np.radians(30))))
+
+    assert wrong_share("table") > 0.2 > 0.1 > wrong_share("mug")

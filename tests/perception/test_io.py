@@ -46,3 +46,43 @@ def test_write_roundtrip_readable_by_open3d(tmp_path):
     fields, _ = read_pcd_fields(tmp_path / "a.pcd")
     assert np.array_equal(fields["label"], lab)
     assert np.array_equal(read_cloud(tmp_path / "a.pcd").labels, lab)
+
+
+def test_normals_are_read_from_pcd_and_ply_when_every_point_has_one(tmp_path):
+    rng = np.random.default_rng(3)
+    pts = rng.normal(size=(50, 3))
+    nrm = rng.normal(size=(50, 3))
+    nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
+    pcd.normals = o3d.utility.Vector3dVector(nrm)
+    for suffix in (".pcd", ".ply"):
+        path = tmp_path / f"with_normals{suffix}"
+        assert o3d.io.write_point_cloud(str(path), pcd)
+        cloud = read_cloud(path)
+        np.testing.assert_allclose(cloud.points, pts, atol=1e-5)
+        np.testing.assert_allclose(cloud.normals, nrm, atol=1e-5)
+        assert cloud.subset(np.arange(10)).normals.shape == (10, 3)
+    nrm[7] = np.nan
+    pcd.normals = o3d.utility.Vector3dVector(nrm)
+    path = tmp_path / "one_missing.pcd"
+    assert o3d.io.write_point_cloud(str(path), pcd)
+    assert read_cloud(path).normals is None
+    plain = tmp_path / "plain.pcd"
+    write_pcd(plain, pts)
+    assert read_cloud(plain).normals is None
+
+
+def test_written_normals_read_back_with_labels(tmp_path):
+    rng = np.random.default_rng(4)
+    pts = rng.normal(size=(30, 3))
+    nrm = rng.normal(size=(30, 3))
+    nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
+    labels = rng.integers(0, 3, 30)
+    for write, suffix in ((write_pcd, ".pcd"), (write_ply, ".ply")):
+        path = tmp_path / f"n{suffix}"
+        write(path, pts, labels, nrm)
+        cloud = read_cloud(path)
+        np.testing.assert_allclose(cloud.normals, nrm, atol=1e-6)
+        np.testing.assert_allclose(cloud.points, pts, atol=1e-6)
+        if suffix == ".pcd":  # Open3D reads PLY and drops the label
+            np.testing.assert_array_equal(cloud.labels, labels)

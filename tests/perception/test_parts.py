@@ -164,3 +164,33 @@ def test_a_known_unit_sizes_keypoints_and_support_and_scales_with_the_cloud() ->
     assert np.abs(base.counts - doubled.counts).max() <= 1  # rounding of equal images
     measured = point_documents(view.points, PartConfig(pinpoint=False))
     assert len(measured.keypoints) != len(base.keypoints)
+
+
+def test_a_clouds_own_normals_make_its_spin_images_and_reach_the_models(tmp_path) -> None:
+    """point_documents uses given normals instead of the PCA estimate; the
+    segmenter's document cache tells the two apart, and teach_view passes a whole
+    model's normals on."""
+    from perception.spin_image import local_to_global_spin_images
+    from perception.synthetic import generate_complete
+
+    view = generate_complete(["mug"], per_category=1, samples=1, seed=2)[0]
+    config = PartConfig(pinpoint=False)
+    own = point_documents(view.points, config, normals=view.normals)
+    estimated = point_documents(view.points, config)
+    assert np.array_equal(own.keypoints, estimated.keypoints)
+    assert not np.array_equal(own.counts, estimated.counts)
+    direct = local_to_global_spin_images(view.points, view.normals, own.keypoints, 8)
+    assert np.array_equal(own.counts, np.rint(direct * config.quantum))
+
+    parts = [view.part_names[i] for i in view.parts]
+    by_view, with_normals, without = (PartSegmenter(config) for _ in range(3))
+    by_view.teach_view(view)
+    with_normals.teach(view.points, parts, "mug", view.normals)
+    without.teach(view.points, parts, "mug")
+    lam = lambda seg: seg.models[("mug", "body")].lam  # noqa: E731
+    assert np.array_equal(lam(by_view), lam(with_normals))
+    assert not np.array_equal(lam(by_view), lam(without))
+    a = by_view.segment(view.points, "mug", view.normals).loglik
+    b = by_view.segment(view.points, "mug").loglik
+    assert not np.allclose(a, b)
+    assert np.array_equal(a, by_view.segment(view.points, "mug", view.normals).loglik)

@@ -51,7 +51,8 @@ def test_occlusion_is_a_rotation_then_a_cut_left_of_a_yz_plane() -> None:
     for seed in range(10):
         kept = occlude(pts, np.random.default_rng(seed))
         q, r = np.linalg.qr(np.random.default_rng(seed).standard_normal((3, 3)))
-        rotated = pts @ (q * np.sign(np.diag(r)))
+        rotation = q * np.sign(np.diag(r))
+        rotated = pts @ (rotation * [1, 1, np.linalg.det(rotation)])
         x = rotated[:, 0]
         lo, hi = x.min(), x.max()
         cut = kept[:, 0].min()
@@ -207,3 +208,21 @@ def test_occlusion_bench_with_the_model_scale_writes_every_method(tmp_path) -> N
         assert all(0.0 <= a <= 1.0 for a in result[key].values())
         assert sum(f[key]["n"] for f in result["per_fold"]) == 4
     assert result["protocol"]["scale"] == "model"
+
+
+def test_occlusion_cut_is_a_proper_rotation_and_the_mask_occlude_keeps() -> None:
+    """The normals of a whole model can follow its points through the cut."""
+    from perception.recognise import occlusion_cut
+    from perception.synthetic import generate_complete
+
+    box = generate_complete(["box"], per_category=1, samples=1, seed=4)[0]
+    for seed in range(5):
+        rotation, keep = occlusion_cut(box.points, np.random.default_rng(seed))
+        np.testing.assert_allclose(rotation.T @ rotation, np.eye(3), atol=1e-12)
+        assert np.isclose(np.linalg.det(rotation), 1.0)  # a rotation, not a mirror
+        kept = occlude(box.points, np.random.default_rng(seed))
+        np.testing.assert_array_equal(kept, (box.points @ rotation)[keep])
+        normals = (box.normals @ rotation)[keep]
+        # still the outward normals of the (rotated) convex box
+        centre = box.points.mean(axis=0) @ rotation
+        assert np.mean(np.einsum("ij,ij->i", normals, kept - centre) > 0) > 0.99

@@ -60,3 +60,17 @@ def test_complete_clouds_cover_the_whole_surface_evenly():
     d, _ = cKDTree(mug.points).query(mug.points, k=2)
     spacing = d[:, 1]
     assert np.percentile(spacing, 90) < 3 * np.median(spacing)
+
+
+def test_complete_clouds_carry_their_surfaces_outward_unit_normals():
+    """Whole models keep the normals of the surfaces they are sampled from; on
+    convex models (box, can) every normal points away from the centroid.
+    Camera views, like a depth sensor's, carry none."""
+    from perception.synthetic import generate_complete
+
+    for v in generate_complete(["box", "can"], per_category=2, samples=1, seed=5):
+        assert v.normals is not None and v.normals.shape == v.points.shape
+        np.testing.assert_allclose(np.linalg.norm(v.normals, axis=1), 1.0, atol=1e-12)
+        outward = np.einsum("ij,ij->i", v.normals, v.points - v.points.mean(axis=0))
+        assert np.mean(outward > 0) > 0.99
+    assert all(v.normals is None for v in generate_dataset(["box"], per_category=1, views=1))

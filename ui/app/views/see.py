@@ -41,11 +41,13 @@ def default_model() -> str:
 
 @dataclass(frozen=True)
 class Cloud:
-    """The points of the chosen cloud, its file name and default object id."""
+    """The points of the chosen cloud, its file name and default object id, and
+    the file's normals if it has them."""
 
     points: np.ndarray
     name: str
     stem: str
+    normals: np.ndarray | None = None
 
 
 @st.cache_resource(max_entries=8, show_spinner="Loading the recogniser…")
@@ -86,21 +88,21 @@ def load_recogniser(model: str) -> Recogniser | None:
 
 def _read(path: Path, name: str) -> Cloud | None:
     try:
-        points = read_cloud(path).points
+        read = read_cloud(path)
     except Exception as exc:  # noqa: BLE001 - the parsers raise many kinds; show, never crash
         st.error(
             f"Cannot read the cloud `{name}`: {type(exc).__name__}: {exc}",
             icon=":material/broken_image:",
         )
         return None
-    if len(points) < MIN_POINTS:
+    if len(read.points) < MIN_POINTS:
         st.error(
-            f"Cannot read the cloud `{name}`: {len(points)} valid points, at least {MIN_POINTS} "
-            "needed (is it a PCD, PLY or XYZ file?).",
+            f"Cannot read the cloud `{name}`: {len(read.points)} valid points, "
+            f"at least {MIN_POINTS} needed (is it a PCD, PLY or XYZ file?).",
             icon=":material/broken_image:",
         )
         return None
-    return Cloud(points, Path(name).name, Path(name).stem)
+    return Cloud(read.points, Path(name).name, Path(name).stem, read.normals)
 
 
 def read_path(text: str) -> Cloud | None:
@@ -239,7 +241,7 @@ def render() -> None:
             name = object_id.strip() or cloud.stem
             try:
                 with st.spinner("Segmenting and recognising…"):
-                    seen = rec.see(cloud.points, session.kb(), name)
+                    seen = rec.see(cloud.points, session.kb(), name, cloud.normals)
             except (ValueError, KBError) as exc:
                 st.error(f"Cannot recognise `{cloud.name}`: {exc}", icon=":material/block:")
             else:
