@@ -60,6 +60,8 @@ def see(
         recogniser = Recogniser.load(model, store)
         seen = recogniser.see(points, store, object_id or cloud.stem, read.normals)
     out.print(seen.text)
+    source = "the file's own" if read.normals is not None else "estimated (the file has none)"
+    out.print(f"surface normals: {source}")
     if png is not None:
         drawn = render_segmentations([recognised(points, seen, cloud.name)], png)
         out.print(f"parts drawn to {drawn}")

@@ -12,7 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from kb.store import KnowledgeBase
-from perception.io import write_pcd
+from perception.io import write_pcd, write_ply
 from perception.parts import Segmentation
 from perception.recognise import (
     FRAMEWORK,
@@ -22,11 +22,12 @@ from perception.recognise import (
     cleanup,
     features,
     occlude,
+    occlusion_cut,
     part_facts,
     restrict,
     taught_features,
 )
-from perception.synthetic import generate_dataset
+from perception.synthetic import generate_complete, generate_dataset
 from ui.cli import app
 
 
@@ -160,6 +161,12 @@ def test_cli_train_then_see(tmp_path) -> None:
     assert res.exit_code == 0, res.output
     assert res.output.startswith("mug: it has a ")
     assert png.read_bytes().startswith(b"\x89PNG") and png.stat().st_size > 5000
+    assert "surface normals: estimated" in res.output
+    whole = generate_complete(["mug"], per_category=1, samples=1, seed=0)[0]
+    write_ply(tmp_path / "whole.ply", whole.points, normals=whole.normals)
+    res = runner.invoke(app, ["see", str(tmp_path / "whole.ply"), "--model", model, "--kb", kb])
+    assert res.exit_code == 0, res.output
+    assert "surface normals: the file's own" in res.output
 
 
 def test_expert_argument_recognises_a_mug_without_handle_and_retracts(tmp_path) -> None:
@@ -212,9 +219,6 @@ def test_occlusion_bench_with_the_model_scale_writes_every_method(tmp_path) -> N
 
 def test_occlusion_cut_is_a_proper_rotation_and_the_mask_occlude_keeps() -> None:
     """The normals of a whole model can follow its points through the cut."""
-    from perception.recognise import occlusion_cut
-    from perception.synthetic import generate_complete
-
     box = generate_complete(["box"], per_category=1, samples=1, seed=4)[0]
     for seed in range(5):
         rotation, keep = occlusion_cut(box.points, np.random.default_rng(seed))

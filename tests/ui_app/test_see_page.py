@@ -12,9 +12,9 @@ import pytest
 from streamlit.testing.v1 import AppTest
 
 from kb.store import KnowledgeBase
-from perception.io import read_cloud, write_pcd
+from perception.io import read_cloud, write_pcd, write_ply
 from perception.recognise import FRAMEWORK, Recogniser
-from perception.synthetic import generate_dataset
+from perception.synthetic import generate_complete, generate_dataset
 from ui.app.views.see import MODEL_ENV, recognised_before
 
 CATEGORIES = ["mug", "cup", "bottle"]
@@ -73,6 +73,7 @@ def test_recognising_a_file_shows_the_category_explanation_parts_and_picture(
     stem = trained.cloud.stem
     assert [s.value for s in at.success] == [f"`{stem}` is a **{trained.category}**."]
     assert f"{trained.category}: it has " in texts(at.markdown)
+    assert "Surface normals: estimated (the file has none)." in texts(at.caption)
     facts, scores = at.dataframe[0].value, at.dataframe[1].value
     assert list(facts.columns) == ["part", "like", "confidence", "share"]
     assert len(facts) >= 1 and set(facts["like"]) == {trained.category}
@@ -103,6 +104,19 @@ def test_the_object_id_and_the_model_default_come_from_the_inputs(
         trained.category
     ]
     assert app_kb.facts(trained.cloud.stem) == []
+
+
+def test_a_cloud_with_normals_is_recognised_with_them(
+    open_page, app_kb: KnowledgeBase, model: Path, tmp_path: Path
+) -> None:
+    whole = generate_complete(["mug"], per_category=1, samples=1, seed=6)[0]
+    cloud = tmp_path / "whole_mug.ply"
+    write_ply(cloud, whole.points, normals=whole.normals)
+    at = recognise(open_page, model, cloud)
+    assert not at.error, texts(at.error)
+    assert len(at.success) == 1
+    assert "Surface normals: the file's own." in texts(at.caption)
+    assert [f["predicate"] for f in app_kb.facts("whole_mug")].count("recognised_as") == 1
 
 
 def test_an_uploaded_cloud_is_recognised_under_its_file_stem(

@@ -146,6 +146,8 @@ def show(cloud: Cloud, object_id: str, seen: Seen) -> None:
         st.success(f"`{object_id}` is a **{seen.category}**.", icon=":material/visibility:")
     st.subheader("Why")
     st.markdown(_escape(seen.text))
+    source = "the file's own" if cloud.normals is not None else "estimated (the file has none)"
+    st.caption(f"Surface normals: {source}.")
     left, right = st.columns([3, 2])
     with left:
         st.subheader("Part facts")
