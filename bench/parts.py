@@ -7,8 +7,9 @@
 * Open-ended (Table 6.3 style): :func:`perception.part_teacher.run_part_experiment`,
   10 experiments with different category/view orders (τ = 0.75, window 3n),
   on a pool of 10 instances × 10 views per category (so that the teacher's
-  100-iteration breakpoint, not the pool, ends a failing experiment); again
-  with the frame-search extension, reported apart.
+  100-iteration breakpoint, not the pool, ends a failing experiment); every
+  prediction's mIoU is also measured after the SDT-BP clean-up (the teacher
+  still judges the raw one); again with the frame-search extension, reported apart.
 * The same offline protocol with ``PartConfig(frame_search=True)`` (an
   extension beyond the thesis, see :mod:`perception.parts`), reported apart.
 * The Local-LDA peer (Table 6.3a, :class:`perception.part_peers.LocalLDAParts`)
@@ -183,7 +184,7 @@ def open_ended(
     results = []
     for e in range(experiments):
         start = time.perf_counter()
-        res = run_part_experiment(kind(config), views, seed=e, patience=patience)
+        res = run_part_experiment(kind(config), views, seed=e, patience=patience, clean=cleanup)
         results.append((res, time.perf_counter() - start))
         progress.advance(task)
     return results
@@ -218,7 +219,8 @@ def _plot_curve(points: dict[str, float], directory: Path) -> str:
 def _oe_table(oe, note: str) -> dict:
     title = f"Open-ended part segmentation, τ = 0.75, window 3n ({len(oe)} experiments{note})"
     t = Table(title=title)
-    for col in ("Exp#", "#CI", "corrections", "#LP", "#LC", "AIP", "mIoU", "stop", "s"):
+    columns = ("Exp#", "#CI", "corrections", "#LP", "#LC", "AIP", "mIoU", "+ SDT-BP", "stop", "s")
+    for col in columns:
         t.add_column(col, justify="right")
     for i, (r, sec_e) in enumerate(oe, 1):
         t.add_row(
@@ -229,6 +231,7 @@ def _oe_table(oe, note: str) -> dict:
             f"{r.lc}/{r.categories}",
             f"{r.aip:.2f}",
             f"{r.miou:.3f}",
+            f"{r.miou_cleanup:.3f}",
             r.stop,
             f"{sec_e:.0f}",
         )
@@ -242,6 +245,7 @@ def _oe_table(oe, note: str) -> dict:
             f"{summ['lc'][key]:.2f}",
             f"{summ['aip'][key]:.2f}",
             f"{summ['miou'][key]:.3f}",
+            f"{summ['miou_cleanup'][key]:.3f}",
             "",
             "",
             style="bold",
@@ -252,7 +256,7 @@ def _oe_table(oe, note: str) -> dict:
 
 def _oe_json(summ: dict, runs: list) -> dict:
     """The JSON of an open-ended summary: means, standard deviations, experiments."""
-    keys = ("ci", "lp", "aip", "miou", "corrections", "lc")
+    keys = ("ci", "lp", "aip", "miou", "miou_cleanup", "corrections", "lc")
     return {k: summ[k]["mean"] for k in keys} | {
         "std": {k: v["std"] for k, v in summ.items()},
         "experiments": [r.summary() for r, _ in runs],

@@ -30,6 +30,11 @@ which are reported separately as ``corrections``); #LP — the parts of the
 learned categories that have a model; AIP — the views stored (taught or
 corrected) per learned part, averaged over those parts; mIoU — the mean of
 the view mIoUs over all the experiment's test-then-train predictions.
+
+With a ``clean`` function (the SDT-BP clean-up, :func:`perception.recognise.cleanup`)
+the same predictions are also scored after it — ``miou_cleanup``, counted
+separately as the issue asks: the teacher still judges and corrects the raw
+segmentation, so the run itself is the same with or without it.
 """
 
 from __future__ import annotations
@@ -39,7 +44,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from perception.parts import PartSegmenter, mean_iou
+from perception.parts import PartSegmenter, Segmentation, mean_iou
 from perception.synthetic import View
 from perception.teacher import experiment_order, teaching_loop
 
@@ -60,6 +65,7 @@ class PartExperimentResult:
     order: list[str]
     stored: dict[tuple[str, str], int]
     curve: list[tuple[int, int, float, bool]] = field(repr=False)
+    miou_cleanup: float | None = None
 
     def summary(self) -> dict[str, float | int | str]:
         return {
@@ -71,19 +77,30 @@ class PartExperimentResult:
             "aip": self.aip,
             "miou": self.miou,
             "stop": self.stop,
-        }
+        } | ({} if self.miou_cleanup is None else {"miou_cleanup": self.miou_cleanup})
 
 
 def _parts_of_view(view: View) -> list[str]:
     return [view.part_names[i] for i in np.unique(view.parts)]
 
 
-def view_score(segmenter: PartSegmenter, view: View) -> float:
-    """Part-wise mIoU of ``view`` segmented with its category known."""
-    seg = segmenter.segment(view.points, view.category, view.normals)
+Cleanup = Callable[[np.ndarray, Segmentation], Segmentation]
+"""A label clean-up of a segmented cloud, ``clean(points, segmentation)``."""
+
+
+def _miou(view: View, seg: Segmentation) -> float:
     predicted = [part for _, part in seg.point_parts()]
     truth = [view.part_names[i] for i in view.parts]
     return mean_iou(truth, predicted, view.part_names)
+
+
+def view_scores(
+    segmenter: PartSegmenter, view: View, clean: Cleanup | None = None
+) -> tuple[float, float | None]:
+    """Part-wise mIoU of ``view`` segmented with its category known, and of the
+    same segmentation after ``clean`` (``None`` without one)."""
+    seg = segmenter.segment(view.points, view.category, view.normals)
+    return _miou(view, seg), None if clean is None else _miou(view, clean(view.points, seg))
 
 
 def run_part_experiment(
@@ -94,12 +111,15 @@ def run_part_experiment(
     teach_views: int = 3,
     patience: int = 100,
     on_question: Callable[[], None] | None = None,
+    clean: Cleanup | None = None,
 ) -> PartExperimentResult:
-    """Run the §6.5.2 protocol on a fresh ``segmenter`` with ``views``."""
+    """Run the §6.5.2 protocol on a fresh ``segmenter`` with ``views``; with
+    ``clean``, also score every prediction after it (module notes)."""
     order, pool = experiment_order([v.category for v in views], seed)
     pool = {c: list(idx) for c, idx in pool.items()}
     stored: dict[tuple[str, str], int] = {}
     scores: list[float] = []
+    cleaned: list[float] = []
     curve: list[tuple[int, int, float, bool]] = []
 
     def store(view: View) -> None:
@@ -112,7 +132,9 @@ def run_part_experiment(
             store(views[pool[cat].pop()])
 
     def answer(cat: str, i: int) -> float:
-        score = view_score(segmenter, views[i])
+        score, after = view_scores(segmenter, views[i], clean)
+        if after is not None:
+            cleaned.append(after)
         if score < tau:  # a wrong segmentation: the teacher corrects it
             store(views[i])
         return score
@@ -138,13 +160,17 @@ def run_part_experiment(
         order=order,
         stored=stored,
         curve=curve,
+        miou_cleanup=None if clean is None else float(np.mean(cleaned)) if cleaned else 0.0,
     )
 
 
 def summarise(results: Sequence[PartExperimentResult]) -> dict[str, dict[str, float]]:
     """Mean and standard deviation of #CI, corrections, #LP, #LC, AIP and mIoU
-    (Table 6.3's Avg and ±std rows)."""
+    (Table 6.3's Avg and ±std rows), and of the mIoU after the clean-up when
+    every experiment measured it."""
     keys = ("ci", "corrections", "lp", "lc", "aip", "miou")
+    if results and all(r.miou_cleanup is not None for r in results):
+        keys += ("miou_cleanup",)
     return {
         k: {
             "mean": float(np.mean([getattr(r, k) for r in results])),

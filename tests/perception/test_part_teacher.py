@@ -7,6 +7,7 @@ import pytest
 
 from perception.part_teacher import run_part_experiment, summarise
 from perception.parts import PartSegmenter
+from perception.recognise import cleanup
 from perception.synthetic import generate_dataset
 
 CATS = ["can", "knife"]  # 2 + 2 parts
@@ -64,3 +65,23 @@ def test_the_real_threshold_learns_both_categories_and_corrects_only_bad_views()
     table = summarise(results)
     assert table["lp"] == {"mean": 5.0, "std": 0.0}
     assert table["ci"]["mean"] >= 9
+
+
+def test_the_clean_up_is_scored_apart_and_leaves_the_run_unchanged(views) -> None:
+    """With ``clean`` every prediction is also scored after it; the teacher still
+    judges the raw segmentation, so the run (answers, corrections) is the same."""
+    plain = run_part_experiment(PartSegmenter(), views, seed=2)
+    seen: list[int] = []
+
+    def clean(points, seg):
+        seen.append(len(points))
+        return cleanup(points, seg)
+
+    cleaned = run_part_experiment(PartSegmenter(), views, seed=2, clean=clean)
+    assert plain.miou_cleanup is None and "miou_cleanup" not in plain.summary()
+    assert cleaned.curve == plain.curve and cleaned.miou == plain.miou
+    assert len(seen) == cleaned.ci
+    assert 0.0 <= cleaned.miou_cleanup <= 1.0
+    assert cleaned.miou_cleanup != cleaned.miou  # the clean-up relabels some points
+    assert "miou_cleanup" in summarise([cleaned, cleaned])
+    assert "miou_cleanup" not in summarise([cleaned, plain])
