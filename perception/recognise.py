@@ -173,10 +173,11 @@ def occlusion_cut(points: np.ndarray, rng: np.random.Generator) -> tuple[np.ndar
     and the mask of the points kept: those right of a plane parallel to yz at
     a random x in [min + (max−min)/4, max − (max−min)/4] of the rotated cloud.
 
-    ``R`` is uniform over the rotations: the QR factor of a Gaussian matrix with
-    the signs of R's diagonal fixed is uniform over O(3), and its last column is
-    negated when the determinant is −1 — before stop 16 those draws were
-    reflections, which mirror the object."""
+    ``R`` is uniform over the rotations: the orthogonal factor Q of a Gaussian
+    matrix, its columns' signs fixed by the triangular factor's diagonal, is
+    uniform over O(3); multiplying it on the right by diag(1, 1, −1) when its
+    determinant is −1 keeps the distribution uniform on the rotations. Before
+    stop 16 those draws were used as they were: reflections, which mirror the object."""
     q, r = np.linalg.qr(rng.standard_normal((3, 3)))
     rotation = q * np.sign(np.diag(r))
     rotation[:, 2] *= np.sign(np.linalg.det(rotation))
