@@ -2,7 +2,7 @@
 
 Train on complete views only; test on the held-out complete views and on the
 same views rotated at random and cut by a plane
-(:func:`perception.recognise.occlude`). K-fold cross-validation grouped by
+(:func:`perception.recognise.occlusion_cut`). K-fold cross-validation grouped by
 object instance: every (category, instance) goes to one fold (instances are
 shuffled within each category and dealt round-robin over the folds, so each
 fold holds about ``categories × per_category / folds`` instances from most

@@ -17,9 +17,10 @@ supporting nodes that fired for the answer, the rival categories that also had
 support, the part combinations pruned for supporting more than one category,
 the runner-up category of the interpretation, and — given the KB — the expert
 arguments (§6.1) that concluded the answer, with their authors
-(:func:`add_expert_argument` writes one). :func:`occlude` is the random
-rotation and plane cut of §6.5.3.1. The design choices and the trials behind
-them are in :class:`Recogniser`'s docstring and ``bench/RESULTS.md``.
+(:func:`add_expert_argument` writes one). :func:`occlusion_cut` is the random
+rotation and plane cut of §6.5.3.1, :func:`occlude` the points it leaves.
+The design choices and the trials behind them are in :class:`Recogniser`'s
+docstring and ``bench/RESULTS.md``.
 """
 
 from __future__ import annotations
