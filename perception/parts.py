@@ -82,6 +82,15 @@ taught view's pinpoint frame is the one of the four PCA sign choices
 true labels best, and a view to segment takes the frame whose best labels
 have the highest total bound. Validation mIoU 0.751 → 0.803 (knife 0.43 →
 0.91, table 0.67 → 0.77, chair 0.34 → 0.51; mug 0.62 → 0.53).
+
+On whole models, GOOD's sign rule is stable: the sign-only frame search does not
+change validation mIoU (0.897 against 0.898, seed 3). What varies there is the
+*order* of the PCA axes. A table's second and third eigenvalues are close, so
+its vertical is axis 2 for some instances and axis 3 for others, which permutes
+its pinpoint descriptors. That is the main loss on tables, the worst category.
+A prototype that also searched over the swap of axes 2 and 3 gave a table gain
+on one split (0.653 → 0.704) and none on the other, so it is not included
+(``bench/RESULTS.md``, "Checked at stop 17").
 """
 
 from __future__ import annotations
