@@ -17,7 +17,10 @@ categories). Methods, all in the same run on the same folds:
 * ``parts_aabl_local`` — an extension beyond the thesis: ``parts_aabl`` with
   *local* spin images (support = ``LOCAL_SUPPORT`` × the view extent, as the
   whole-object Local-HDP's) instead of the local-to-global ones, so that a cut
-  changes mainly the keypoints near it.
+  changes mainly the keypoints near it (``--no-extension`` skips it).
+
+``--voxel`` sets the part recognisers' keypoint voxel (a fraction of the unit;
+the default is :class:`perception.parts.PartConfig`'s, chosen on camera views).
 
 ``--scale model`` (the default) normalises every cloud to unit extent before
 the rotation and cut (as ShapeNet's models are normalised as complete objects
@@ -74,12 +77,16 @@ LOCAL_SUPPORT = 0.25
 """Spin-image support (fraction of the extent) of the ``parts_aabl_local`` extension."""
 
 
-def _recognisers(unit: float | None) -> dict[str, Recogniser]:
-    """``parts_aabl`` and the ``parts_aabl_local`` extension, sizes relative to ``unit``."""
-    configs = {
-        "parts_aabl": PartConfig(pinpoint=False, unit=unit),
-        "parts_aabl_local": PartConfig(pinpoint=False, spin_support=LOCAL_SUPPORT, unit=unit),
-    }
+def _recognisers(
+    unit: float | None, voxel: float = PartConfig.voxel, extension: bool = True
+) -> dict[str, Recogniser]:
+    """``parts_aabl`` and (with ``extension``) the ``parts_aabl_local`` extension,
+    sizes relative to ``unit``, keypoints on a grid of ``voxel`` × ``unit``."""
+    configs = {"parts_aabl": PartConfig(pinpoint=False, unit=unit, voxel=voxel)}
+    if extension:
+        configs["parts_aabl_local"] = PartConfig(
+            pinpoint=False, spin_support=LOCAL_SUPPORT, unit=unit, voxel=voxel
+        )
     return {m: Recogniser(segmenter=PartSegmenter(config=c)) for m, c in configs.items()}
 
 
@@ -114,12 +121,17 @@ def fold_of(views: list[View], folds: int, rng: np.random.Generator) -> dict[tup
 
 
 def run_fold(
-    train: list[View], tests: dict[str, list[View]], step, unit: float | None = None
+    train: list[View],
+    tests: dict[str, list[View]],
+    step,
+    unit: float | None = None,
+    recognisers: dict[str, Recogniser] | None = None,
 ) -> dict[str, dict[str, float]]:
     """Teach every method ``train``; accuracy of each on each test set. ``unit``:
     the known length unit of every method's relative sizes (``None``: each cloud's
-    visible extent)."""
-    recognisers = _recognisers(unit)
+    visible extent); ``recognisers``: fresh part recognisers (default
+    :func:`_recognisers`)."""
+    recognisers = _recognisers(unit) if recognisers is None else recognisers
     config = DescriptorConfig(unit=unit)
     for v in train:
         for rec in recognisers.values():
@@ -177,7 +189,20 @@ def main() -> None:
         default="surface",
         help="whole models: use their surface normals, or drop them and estimate by PCA",
     )
+    ap.add_argument(
+        "--voxel",
+        type=float,
+        default=PartConfig.voxel,
+        help="keypoint voxel of the part recognisers, a fraction of the unit",
+    )
+    ap.add_argument(
+        "--no-extension",
+        dest="extension",
+        action="store_false",
+        help="skip parts_aabl_local (an extension beyond the thesis)",
+    )
     a = ap.parse_args()
+    methods = [m for m in METHODS if a.extension or m != "parts_aabl_local"]
     start = time.perf_counter()
     categories = a.categories.split(",")
     views = CLOUDS[a.clouds](categories, a.per_category, a.views, seed=a.seed)
@@ -204,20 +229,21 @@ def main() -> None:
             test = [v for v in views if folds[(v.category, v.instance)] == k]
             train = [v for v in views if folds[(v.category, v.instance)] != k]
             tests = {"complete": test, "occluded": [occluded(v, rng) for v in test]}
-            r = run_fold(train, tests, lambda: progress.advance(task), unit)
+            recognisers = _recognisers(unit, a.voxel, a.extension)
+            r = run_fold(train, tests, lambda: progress.advance(task), unit, recognisers)
             r["seconds"] = round(time.perf_counter() - t0, 1)
             per_fold.append(r)
             acc = "  ".join(
-                f"{s}: " + " ".join(f"{m} {r[s][m]:.2f}" for m in METHODS)
+                f"{s}: " + " ".join(f"{m} {r[s][m]:.2f}" for m in methods)
                 for s in ("complete", "occluded")
             )
             progress.console.print(f"fold {k + 1}: {acc} ({r['seconds']:.0f} s)")
     summary: dict = {
-        key: {m: round(float(np.mean([r[key][m] for r in per_fold])), 4) for m in METHODS}
+        key: {m: round(float(np.mean([r[key][m] for r in per_fold])), 4) for m in methods}
         for key in ("complete", "occluded")
     }
     summary["std"] = {
-        key: {m: round(float(np.std([r[key][m] for r in per_fold])), 4) for m in METHODS}
+        key: {m: round(float(np.std([r[key][m] for r in per_fold])), 4) for m in methods}
         for key in ("complete", "occluded")
     }
     summary["per_fold"] = per_fold

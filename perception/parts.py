@@ -30,6 +30,19 @@ own normals (bowl 0.66 → 0.85, chair 0.64 → 0.73; knife 0.94 → 0.91). They
 are used as given (outward); flipping them towards the centroid, as the
 estimate is, gave 0.901.
 
+Keypoint voxel on whole models. Every point takes its nearest keypoint's
+label, so the voxel caps the mIoU even when every keypoint is labelled
+right: on whole models of 2,048 points (seed 3, 12 instances, true labels
+at the keypoints) the cap is 0.917 at voxel 0.07 (≈ 230 keypoints), 0.969
+at 0.035 (≈ 720) and 0.985 at 0.025 (≈ 1,130); bowl's thin foot is the most
+affected, at 0.61, 0.87 and 0.95. The thesis's §6.1 reads the same way: it
+down-samples with the voxel grid and describes "each point in the
+point-cloud" (the down-sampled one). Validation mIoU (seeds 1 and 3,
+8 and 12 instances, 2-fold): 0.900 / 0.882 at 0.035, 0.916 / 0.907 at
+0.025, 0.922 / 0.904 at 0.02 (≈ 1,370 keypoints, 20 % more time). So the
+whole-model benchmarks use 0.025; camera views keep the default 0.07, which
+was chosen on them.
+
 Metrics (§6.5.2): per-part IoU and the mean over a category's parts with the
 ShapeNet convention — a part absent from both prediction and truth has IoU 1.
 

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 
 from kb.store import KnowledgeBase
 from perception.io import write_pcd, write_ply
-from perception.parts import Segmentation
+from perception.parts import PartConfig, Segmentation
 from perception.recognise import (
     FRAMEWORK,
     Recogniser,
@@ -199,22 +199,31 @@ def test_expert_argument_recognises_a_mug_without_handle_and_retracts(tmp_path) 
     assert "expert argument" not in again.text
 
 
-def test_occlusion_bench_with_the_model_scale_writes_every_method(tmp_path) -> None:
+@pytest.mark.parametrize(
+    ("extra", "methods"),
+    [
+        ("", {"parts_aabl", "parts_aabl_local", "local_hdp", "good_nn"}),
+        ("--no-extension --voxel 0.05", {"parts_aabl", "local_hdp", "good_nn"}),
+    ],
+)
+def test_occlusion_bench_with_the_model_scale_writes_every_method(
+    tmp_path, extra: str, methods: set[str]
+) -> None:
     """``bench/occlusion.py --scale model`` end to end on a tiny set: the issue's
-    JSON keys, accuracies in [0, 1], every held-out cloud counted once per test set,
-    and the protocol recorded."""
+    JSON keys (without the extension when it is skipped), accuracies in [0, 1],
+    every held-out cloud counted once per test set, and the protocol recorded."""
     out = tmp_path / "occ.json"
     bench = Path(__file__).resolve().parents[2] / "bench" / "occlusion.py"
-    args = "--folds 2 --per-category 2 --views 1 --categories mug,cup --clouds complete"
+    args = f"--folds 2 --per-category 2 --views 1 --categories mug,cup --clouds complete {extra}"
     cmd = [sys.executable, str(bench), "--json", str(out), *args.split(), "--scale", "model"]
     subprocess.run(cmd, check=True, capture_output=True)
     result = json.loads(out.read_text())
-    methods = {"parts_aabl", "parts_aabl_local", "local_hdp", "good_nn"}
     for key in ("complete", "occluded"):
         assert set(result[key]) == methods
         assert all(0.0 <= a <= 1.0 for a in result[key].values())
         assert sum(f[key]["n"] for f in result["per_fold"]) == 4
     assert result["protocol"]["scale"] == "model"
+    assert result["protocol"]["voxel"] == (0.05 if extra else PartConfig.voxel)
 
 
 def test_occlusion_cut_is_a_proper_rotation_and_the_mask_occlude_keeps() -> None:
