@@ -123,15 +123,14 @@ def fold_of(views: list[View], folds: int, rng: np.random.Generator) -> dict[tup
 def run_fold(
     train: list[View],
     tests: dict[str, list[View]],
+    recognisers: dict[str, Recogniser],
     step,
     unit: float | None = None,
-    recognisers: dict[str, Recogniser] | None = None,
 ) -> dict[str, dict[str, float]]:
-    """Teach every method ``train``; accuracy of each on each test set. ``unit``:
-    the known length unit of every method's relative sizes (``None``: each cloud's
-    visible extent); ``recognisers``: fresh part recognisers (default
-    :func:`_recognisers`)."""
-    recognisers = _recognisers(unit) if recognisers is None else recognisers
+    """Teach every method ``train`` (the part methods are the fresh
+    ``recognisers``, :func:`_recognisers`); accuracy of each on each test set.
+    ``unit``: the known length unit of every method's relative sizes (``None``:
+    each cloud's visible extent)."""
     config = DescriptorConfig(unit=unit)
     for v in train:
         for rec in recognisers.values():
@@ -202,7 +201,6 @@ def main() -> None:
         help="skip parts_aabl_local (an extension beyond the thesis)",
     )
     a = ap.parse_args()
-    methods = [m for m in METHODS if a.extension or m != "parts_aabl_local"]
     start = time.perf_counter()
     categories = a.categories.split(",")
     views = CLOUDS[a.clouds](categories, a.per_category, a.views, seed=a.seed)
@@ -230,9 +228,10 @@ def main() -> None:
             train = [v for v in views if folds[(v.category, v.instance)] != k]
             tests = {"complete": test, "occluded": [occluded(v, rng) for v in test]}
             recognisers = _recognisers(unit, a.voxel, a.extension)
-            r = run_fold(train, tests, lambda: progress.advance(task), unit, recognisers)
+            r = run_fold(train, tests, recognisers, lambda: progress.advance(task), unit)
             r["seconds"] = round(time.perf_counter() - t0, 1)
             per_fold.append(r)
+            methods = [m for m in METHODS if m in r["complete"]]
             acc = "  ".join(
                 f"{s}: " + " ".join(f"{m} {r[s][m]:.2f}" for m in methods)
                 for s in ("complete", "occluded")

@@ -39,7 +39,7 @@ affected, at 0.61, 0.87 and 0.95. The thesis's §6.1 reads the same way: it
 down-samples with the voxel grid and describes "each point in the
 point-cloud" (the down-sampled one). Validation mIoU (seeds 1 and 3,
 8 and 12 instances, 2-fold): 0.900 / 0.882 at 0.035, 0.916 / 0.907 at
-0.025, 0.922 / 0.904 at 0.02 (≈ 1,370 keypoints, 20 % more time). So the
+0.025, 0.922 / 0.904 at 0.02 (≈ 1,370 keypoints, 30 % more time). So the
 whole-model part benchmark uses 0.025 (``bench/parts.py --voxel``); camera
 views keep the default 0.07, which was chosen on them. For the occlusion
 experiment's recognisers 0.025 did not help on the benchmark's draw
