@@ -27,8 +27,8 @@ keypoints of one object share it, and each projection is normalised to sum 1.
 from __future__ import annotations
 
 import numpy as np
-from scipy.sparse import csr_matrix
 
+from perception.jit import njit
 from perception.reference_frame import to_frame
 
 EPS = 1e-6
@@ -53,21 +53,44 @@ def _projection_order(hists: np.ndarray) -> np.ndarray:
     return np.array([first, *rest])
 
 
-def _histograms(cell: np.ndarray, weights: np.ndarray, n_bins: int) -> np.ndarray:
-    """(K, 3, n*n) weighted projection histograms for K weight vectors (K, N)."""
-    out = np.empty((weights.shape[0], 3, n_bins * n_bins))
-    rows = np.arange(len(cell))
-    for k, (a, b) in enumerate(_PLANES):
-        flat = cell[:, a] * n_bins + cell[:, b]
-        onehot = csr_matrix((np.ones(len(flat)), (rows, flat)), shape=(len(flat), n_bins * n_bins))
-        out[:, k] = (onehot.T @ weights.T).T
+def _plane_cells(cell: np.ndarray, n_bins: int) -> np.ndarray:
+    """(3, N): each point's flat bin index on each projection plane."""
+    return np.stack([cell[:, a] * n_bins + cell[:, b] for a, b in _PLANES])
+
+
+def _counts(cell: np.ndarray, n_bins: int) -> np.ndarray:
+    """(3, n*n) point counts of the three projections."""
+    return np.stack([np.bincount(f, minlength=n_bins * n_bins) for f in _plane_cells(cell, n_bins)])
+
+
+@njit(cache=True)
+def _pinpoint_histograms(
+    points: np.ndarray, keypoints: np.ndarray, flat: np.ndarray, length: float, n_cells: int
+) -> np.ndarray:
+    """(K, 3, n*n) projection histograms with Eq. 6.4's weights ``max(0, 1 − d/l)²``
+    of every point for each keypoint, summed in the points' order. The squared
+    distance is summed as ``(x + y) + z``, numpy's order, so the result is bit
+    for bit that of the vectorised form it replaced (a K × N × 3 array)."""
+    out = np.zeros((len(keypoints), 3, n_cells))
+    for i in range(len(keypoints)):
+        k = keypoints[i]
+        for j in range(len(points)):
+            dx, dy, dz = (
+                points[j, 0] - points[k, 0],
+                points[j, 1] - points[k, 1],
+                points[j, 2] - points[k, 2],
+            )
+            w = max(1.0 - np.sqrt((dx * dx + dy * dy) + dz * dz) / length, 0.0)
+            w = w * w
+            for plane in range(3):
+                out[i, plane, flat[plane, j]] += w
     return out
 
 
 def good_descriptor(points: np.ndarray, n_bins: int = 15) -> np.ndarray:
     """GOOD descriptor, length 3·n² (sums to 3)."""
     cell, _ = _bins(to_frame(points), n_bins)
-    hists = _histograms(cell, np.ones((1, len(points))), n_bins)[0]
+    hists = _counts(cell, n_bins).astype(float)
     hists /= np.maximum(hists.sum(axis=1, keepdims=True), 1e-300)
     return hists[_projection_order(hists)].ravel()
 
@@ -89,9 +112,13 @@ def pinpoint_descriptors(
     sx, sy = signs
     local = local * np.array([sx, sy, sx * sy])
     cell, length = _bins(local, n_bins)
-    order = _projection_order(_histograms(cell, np.ones((1, len(points))), n_bins)[0])
-    d = np.linalg.norm(points[None, :, :] - points[keypoints][:, None, :], axis=2)
-    weights = np.maximum(1.0 - d / length, 0.0) ** 2
-    hists = _histograms(cell, weights, n_bins)
+    order = _projection_order(_counts(cell, n_bins))
+    hists = _pinpoint_histograms(
+        np.ascontiguousarray(points, dtype=np.float64),
+        np.asarray(keypoints, dtype=np.int64),
+        _plane_cells(cell, n_bins),
+        length,
+        n_bins * n_bins,
+    )
     hists /= np.maximum(hists.sum(axis=2, keepdims=True), 1e-300)
     return hists[:, order].reshape(len(keypoints), -1)

@@ -17,39 +17,66 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from perception.jit import njit
 from perception.keypoints import length_unit
 
 
-def _accumulate(
-    rows: np.ndarray,
-    alpha: np.ndarray,
-    beta: np.ndarray,
-    n_rows: int,
+@njit(cache=True)
+def _images(
+    points: np.ndarray,
+    normals: np.ndarray,
+    keypoints: np.ndarray,
+    starts: np.ndarray,
+    ends: np.ndarray,
+    cols: np.ndarray,
     support_length: float,
     width: int,
+    support_angle_cos: float,
 ) -> np.ndarray:
+    """Keypoint ``i``'s image from the candidate neighbours ``cols[starts[i]:ends[i]]``.
+
+    Each of the four bilinear corners is summed in its own buffer, in the
+    neighbours' order, and the four are added at the end; the 3-vector dot
+    products are summed as ``(x + z) + y``, numpy's ``einsum`` order. The
+    images are therefore bit for bit those of the vectorised numpy form (one
+    ``bincount`` per corner) that this kernel replaced, and so are the results
+    recorded in ``bench/RESULTS.md``."""
     bin_size = support_length / width
-    a_f = alpha / bin_size
-    b_f = beta / bin_size + width
-    a_bin = np.minimum(np.floor(a_f), width - 1)
-    b_bin = np.clip(np.floor(b_f), 0, 2 * width - 1)
-    a = np.clip(a_f - a_bin, 0.0, 1.0)
-    b = np.clip(b_f - b_bin, 0.0, 1.0)
-    a_bin, b_bin = a_bin.astype(np.int64), b_bin.astype(np.int64)
     ncol = 2 * width + 1
     size = (width + 1) * ncol
-    base = rows * size + a_bin * ncol + b_bin
-    flat = np.zeros(n_rows * size)
-    for off, wgt in (
-        (0, (1 - a) * (1 - b)),
-        (ncol, a * (1 - b)),
-        (ncol + 1, a * b),
-        (1, (1 - a) * b),
-    ):
-        flat += np.bincount(base + off, weights=wgt, minlength=n_rows * size)
-    images = flat.reshape(n_rows, size)
-    counts = np.bincount(rows, minlength=n_rows).astype(float)
-    return images / np.maximum(counts, 1.0)[:, None]
+    out = np.zeros((len(keypoints), size))
+    corners = np.empty((4, size))
+    for i in range(len(keypoints)):
+        k = keypoints[i]
+        px, py, pz = points[k, 0], points[k, 1], points[k, 2]
+        nx, ny, nz = normals[k, 0], normals[k, 1], normals[k, 2]
+        corners[:] = 0.0
+        count = 0
+        for j in range(starts[i], ends[i]):
+            c = cols[j]
+            if (nx * normals[c, 0] + nz * normals[c, 2]) + ny * normals[c, 1] < support_angle_cos:
+                continue
+            dx, dy, dz = points[c, 0] - px, points[c, 1] - py, points[c, 2] - pz
+            beta = (dx * nx + dz * nz) + dy * ny
+            alpha = np.sqrt(max((dx * dx + dz * dz) + dy * dy - beta * beta, 0.0))
+            if alpha > support_length or abs(beta) > support_length:
+                continue
+            a_f = alpha / bin_size
+            b_f = beta / bin_size + width
+            a_bin = min(np.floor(a_f), width - 1)
+            b_bin = min(max(np.floor(b_f), 0), 2 * width - 1)
+            a = min(max(a_f - a_bin, 0.0), 1.0)
+            b = min(max(b_f - b_bin, 0.0), 1.0)
+            base = int(a_bin) * ncol + int(b_bin)
+            corners[0, base] += (1 - a) * (1 - b)
+            corners[1, base + ncol] += a * (1 - b)
+            corners[2, base + ncol + 1] += a * b
+            corners[3, base + 1] += (1 - a) * b
+            count += 1
+        scale = max(count, 1)
+        for s in range(size):
+            out[i, s] = (((corners[0, s] + corners[1, s]) + corners[2, s]) + corners[3, s]) / scale
+    return out
 
 
 def spin_images(
@@ -67,31 +94,25 @@ def spin_images(
     pairs = cKDTree(points[keypoints]).sparse_distance_matrix(
         tree, support_length, output_type="ndarray"
     )
-    rows, cols = pairs["i"].astype(np.int64), pairs["j"].astype(np.int64)
-    return _pairs_to_images(
-        points, normals, keypoints, rows, cols, support_length, image_width, support_angle_cos
+    order = np.argsort(pairs["i"], kind="stable")
+    rows, cols = pairs["i"][order].astype(np.int64), pairs["j"][order].astype(np.int64)
+    bounds = np.searchsorted(rows, np.arange(len(keypoints) + 1))
+    return _images(
+        *_float_arrays(points, normals),
+        np.asarray(keypoints, dtype=np.int64),
+        bounds[:-1],
+        bounds[1:],
+        cols,
+        float(support_length),
+        int(image_width),
+        float(support_angle_cos),
     )
 
 
-def _pairs_to_images(
-    points: np.ndarray,
-    normals: np.ndarray,
-    keypoints: np.ndarray,
-    rows: np.ndarray,
-    cols: np.ndarray,
-    support_length: float,
-    image_width: int,
-    support_angle_cos: float,
-) -> np.ndarray:
-    n_key = normals[keypoints][rows]
-    keep = np.einsum("ij,ij->i", n_key, normals[cols]) >= support_angle_cos
-    rows, cols, n_key = rows[keep], cols[keep], n_key[keep]
-    d = points[cols] - points[keypoints][rows]
-    beta = np.einsum("ij,ij->i", d, n_key)
-    alpha = np.sqrt(np.maximum(np.einsum("ij,ij->i", d, d) - beta**2, 0.0))
-    inside = (alpha <= support_length) & (np.abs(beta) <= support_length)
-    return _accumulate(
-        rows[inside], alpha[inside], beta[inside], len(keypoints), support_length, image_width
+def _float_arrays(points: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return (
+        np.ascontiguousarray(points, dtype=np.float64),
+        np.ascontiguousarray(normals, dtype=np.float64),
     )
 
 
@@ -110,8 +131,13 @@ def local_to_global_spin_images(
     known (a cut object then keeps its bins). All normals are kept by default."""
     support = length_unit(points, support)
     m, n = len(keypoints), len(points)
-    rows = np.repeat(np.arange(m), n)
-    cols = np.tile(np.arange(n), m)
-    return _pairs_to_images(
-        points, normals, keypoints, rows, cols, support, image_width, support_angle_cos
+    return _images(
+        *_float_arrays(points, normals),
+        np.asarray(keypoints, dtype=np.int64),
+        np.zeros(m, dtype=np.int64),
+        np.full(m, n, dtype=np.int64),
+        np.arange(n, dtype=np.int64),
+        float(support),
+        int(image_width),
+        float(support_angle_cos),
     )

@@ -16,15 +16,9 @@ live entries contiguous and small enough to stay in cache.
 
 from __future__ import annotations
 
-import os
-import tempfile
-from pathlib import Path
+import numpy as np
 
-if "NUMBA_CACHE_DIR" not in os.environ and not os.access(Path(__file__).parent, os.W_OK):
-    os.environ["NUMBA_CACHE_DIR"] = os.path.join(tempfile.gettempdir(), "seewhy-numba")
-
-import numpy as np  # noqa: E402
-from numba import njit  # noqa: E402
+from perception.jit import njit
 
 LINEAR = 0
 TRUNCATED = 1

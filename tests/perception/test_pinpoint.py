@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from perception.good import _PLANES, _bins, _histograms, _projection_order, pinpoint_descriptors
+from perception.good import _PLANES, _bins, _counts, _projection_order, pinpoint_descriptors
 from perception.reference_frame import to_frame
 
 N_BINS = 6
@@ -30,7 +30,7 @@ def test_keypoint_bin_gets_the_largest_weight_per_point() -> None:
     pts = _box_cloud()
     keys = _central_keypoints(pts, 30)
     cell, _ = _bins(to_frame(pts), N_BINS)
-    counts = _histograms(cell, np.ones((1, len(pts))), N_BINS)[0]
+    counts = _counts(cell, N_BINS)
     order = _projection_order(counts)
     desc = pinpoint_descriptors(pts, keys, N_BINS).reshape(len(keys), 3, N_BINS * N_BINS)
     contrast = []
@@ -70,7 +70,7 @@ def test_weights_vanish_beyond_the_support_length() -> None:
     own, far = slice(0, 300), slice(900, 1200)
     cell, length = _bins(to_frame(pts), N_BINS)
     assert np.linalg.norm(pts[far].mean(axis=0) - pts[own].mean(axis=0)) > length
-    counts = _histograms(cell, np.ones((1, len(pts))), N_BINS)[0]
+    counts = _counts(cell, N_BINS)
     order = _projection_order(counts)
     desc = pinpoint_descriptors(pts, np.array([0]), N_BINS).reshape(3, -1)
     checked = 0
