@@ -7,9 +7,10 @@ c_jt ~ Mult(ϕ_jt) over the K topics, word assignments z_jn ~ Mult(ζ_jn) over
 the T document atoms), Eq. 4.1–4.2.
 
 :func:`doc_e_step` is the document-level coordinate ascent of Wang et al.
-(their ``doc_e_step``), vectorised over a batch axis whose entries may be
-different documents under one model (a chunk) or one document under several
-models (asking every category at once). :meth:`OnlineHDP.update` applies the
+(their ``doc_e_step``) for every document of a batch under every one of
+several models: the documents of a chunk under one model, one document under
+every category's model (asking them all at once), or every keypoint under
+every part's model. :meth:`OnlineHDP.update` applies the
 natural-gradient step of Eq. 4.5–4.10 with ρ = (τ0 + t0)^−κ (Algorithm 4.1).
 
 Choices where the thesis is silent or ambiguous (written down here):
@@ -33,6 +34,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.special import gammaln, psi
 
+from perception.hdp_kernels import e_iteration, topic_word_counts
+
 Doc = tuple[np.ndarray, np.ndarray]  # (word ids, counts)
 
 
@@ -48,89 +51,124 @@ def expect_log_sticks(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-def _log_normalize(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(log softmax, softmax) over the last axis."""
-    shifted = x - x.max(axis=-1, keepdims=True)
-    e = np.exp(shifted)
-    total = e.sum(axis=-1, keepdims=True)
-    return shifted - np.log(total), e / total
+@dataclass(frozen=True)
+class Documents:
+    """Documents in CSR form: document ``j`` has the distinct words
+    ``words[ptr[j]:ptr[j + 1]]`` with their ``counts``."""
+
+    ptr: np.ndarray
+    words: np.ndarray
+    counts: np.ndarray
+
+    @classmethod
+    def of(cls, docs: list[Doc]) -> Documents:
+        lengths = [len(w) for w, _ in docs]
+        return cls(
+            np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64),
+            np.concatenate([np.asarray(w, dtype=np.int64) for w, _ in docs] or [np.zeros(0, int)]),
+            np.concatenate([np.asarray(c, dtype=float) for _, c in docs] or [np.zeros(0)]),
+        )
+
+    @classmethod
+    def from_counts(cls, dense: np.ndarray) -> Documents:
+        """The rows of a (documents, vocabulary) count matrix."""
+        rows, words = np.nonzero(dense)
+        ptr = np.searchsorted(rows, np.arange(len(dense) + 1))
+        return cls(ptr.astype(np.int64), words.astype(np.int64), dense[rows, words].astype(float))
+
+    def __len__(self) -> int:
+        return len(self.ptr) - 1
 
 
 @dataclass
 class EStep:
-    """Document-level variational parameters for a batch of B documents:
-    ``var_phi`` ϕ (B, T, K), ``phi`` ζ (B, N, T), the bound (B,) and the
-    iterations each document took (B,)."""
+    """Document-level variational parameters of B (document, model) pairs, pair
+    ``p`` = document ``p // L`` under model ``p % L``: ``var_phi`` ϕ (B, T, K);
+    ``phi`` ζ, one row per distinct word, pair ``p``'s rows from ``offsets[p]``
+    to ``offsets[p + 1]`` in its document's word order; ``topic_counts``
+    Σ_n ζ_nt·count_n (B, T); the bound (B,) and the iterations each pair took."""
 
     var_phi: np.ndarray
     phi: np.ndarray
+    offsets: np.ndarray
+    topic_counts: np.ndarray
     bound: np.ndarray
     iterations: np.ndarray
 
 
 def doc_e_step(
-    elog_beta_doc: np.ndarray,
+    elog_beta: np.ndarray,
     elog_sticks: np.ndarray,
-    counts: np.ndarray,
+    docs: Documents,
     alpha: float,
     T: int,
     max_iter: int = 100,
     var_converge: float = 1e-4,
 ) -> EStep:
-    """Coordinate ascent on (a_j, b_j, ϕ_j, ζ_j) for a batch (Wang et al. 2011, §3;
-    thesis Algorithm 4.1 step 2).
+    """Coordinate ascent on (a_j, b_j, ϕ_j, ζ_j) for every document under every
+    model (Wang et al. 2011, §3; thesis Algorithm 4.1 step 2).
 
-    ``elog_beta_doc``: E[log φ_k,w_jn] of shape (B, K, N); ``elog_sticks``:
-    E[log β_k] of shape (B, K) or (1, K); ``counts`` (B, N), zero for padding.
-    As in Wang et al., the first three iterations omit the stick terms, and a
-    document stops when its bound's relative gain lies in [0, var_converge]
-    (here only after those three iterations); each document's result is taken
-    at its own stopping iteration, so a batch answers as its documents one by one."""
-    B, K, N = elog_beta_doc.shape
-    eb_counts_t = (elog_beta_doc * counts[:, None, :]).transpose(0, 2, 1)  # (B, N, K)
-    phi = np.full((B, N, T), 1.0 / T)
+    ``elog_beta``: E[log φ_kw] of L models (L, K, V); ``elog_sticks``: their
+    E[log β_k] (L, K). As in Wang et al., the first three iterations omit the
+    stick terms, and a pair stops when its bound's relative gain lies in
+    [0, var_converge] (here only after those three iterations); a stopped pair
+    is not iterated again, so each pair answers as if it ran alone. The sweeps
+    over ϕ and ζ are compiled (:func:`perception.hdp_kernels.e_iteration`); the
+    sticks and the bound's Beta terms (a few numbers per pair) use scipy."""
+    n_models, K, _ = elog_beta.shape
+    pair_doc = np.repeat(np.arange(len(docs), dtype=np.int64), n_models)
+    pair_model = np.tile(np.arange(n_models, dtype=np.int64), len(docs))
+    offsets = np.concatenate([[0], np.cumsum(np.diff(docs.ptr)[pair_doc])]).astype(np.int64)
+    B = len(pair_doc)
+    phi = np.full((offsets[-1], T), 1.0 / T)
     elog_sticks_2nd = np.zeros((B, T))
-    old = np.full(B, -1e100)
-    done = np.zeros(B, dtype=bool)
-    out_var_phi, out_phi, out_bound = np.empty((B, T, K)), np.empty((B, N, T)), np.empty(B)
-    iters = np.full(B, max_iter)
+    var_phi, topic_counts, terms = np.empty((B, T, K)), np.empty((B, T)), np.empty((B, 3))
+    elog_beta_t = np.ascontiguousarray(elog_beta.transpose(0, 2, 1), dtype=float)
+    sticks = np.ascontiguousarray(elog_sticks, dtype=float)
+    old, bound = np.full(B, -1e100), np.empty(B)
+    active, iters = np.ones(B, dtype=bool), np.full(B, max_iter)
     log_alpha = np.log(alpha)
     for it in range(1, max_iter + 1):
-        var_phi_raw = phi.transpose(0, 2, 1) @ eb_counts_t  # (B, T, K)
-        if it > 3:
-            var_phi_raw = var_phi_raw + elog_sticks[:, None, :]
-        log_var_phi, var_phi = _log_normalize(var_phi_raw)
-        word_term = (var_phi @ elog_beta_doc).transpose(0, 2, 1)  # (B, N, T)
-        phi_raw = word_term + elog_sticks_2nd[:, None, :] if it > 3 else word_term
-        log_phi, phi = _log_normalize(phi_raw)
-        phi_all = phi * counts[:, :, None]
-        s = phi_all.sum(axis=1)  # (B, T)
+        e_iteration(
+            elog_beta_t,
+            sticks,
+            docs.ptr,
+            docs.words,
+            docs.counts,
+            pair_doc,
+            pair_model,
+            offsets,
+            phi,
+            elog_sticks_2nd,
+            active,
+            it > 3,
+            var_phi,
+            topic_counts,
+            terms,
+        )
+        live = np.flatnonzero(active)
+        s = topic_counts[live]
         a = 1.0 + s[:, :-1]
         b = alpha + np.flip(np.cumsum(np.flip(s[:, 1:], -1), axis=-1), -1)
-        elog_sticks_2nd = expect_log_sticks(a, b)
+        elog_sticks_2nd[live] = expect_log_sticks(a, b)
         dig = psi(a + b)
-        bound = (
-            np.sum((elog_sticks[:, None, :] - log_var_phi) * var_phi, axis=(1, 2))
+        value = (
+            terms[live, 0]
             + (T - 1) * log_alpha
             + np.sum((1.0 - a) * (psi(a) - dig) + (alpha - b) * (psi(b) - dig), axis=1)
             - np.sum(gammaln(a + b) - gammaln(a) - gammaln(b), axis=1)
-            + np.sum((elog_sticks_2nd[:, None, :] - log_phi) * phi_all, axis=(1, 2))
-            + np.sum(phi_all * word_term, axis=(1, 2))
+            + np.sum(elog_sticks_2nd[live] * s, axis=1)
+            - terms[live, 1]
+            + terms[live, 2]
         )
-        change = (bound - old) / np.abs(old)
-        old = bound
-        stop = ~done & (((change >= 0) & (change <= var_converge) & (it > 3)) | (it == max_iter))
-        if stop.any():
-            out_var_phi[stop], out_phi[stop], out_bound[stop] = (
-                var_phi[stop],
-                phi[stop],
-                bound[stop],
-            )
-            iters[stop] = it
-            done |= stop
-        if done.all():
+        change = (value - old[live]) / np.abs(old[live])
+        old[live] = value
+        stop = ((change >= 0) & (change <= var_converge) & (it > 3)) | (it == max_iter)
+        bound[live[stop]], iters[live[stop]] = value[stop], it
+        active[live[stop]] = False
+        if not active.any():
             break
-    return EStep(out_var_phi, out_phi, out_bound, iters)
+    return EStep(var_phi, phi, offsets, topic_counts, bound, iters)
 
 
 def pad_docs(docs: list[Doc]) -> tuple[np.ndarray, np.ndarray]:
@@ -252,20 +290,19 @@ class OnlineHDP:
         return float(topics + sticks)
 
     # -- inference --------------------------------------------------------------------
-    def e_step(self, docs: list[Doc]) -> tuple[EStep, np.ndarray, np.ndarray]:
-        """Batched document step for ``docs``; returns (EStep, ids, counts)."""
-        ids, cnt = pad_docs(docs)
-        eb = self.elog_beta()[:, ids].transpose(1, 0, 2)  # (B, K, N)
+    def e_step(self, docs: list[Doc]) -> tuple[EStep, Documents]:
+        """The document step for ``docs`` under this model; returns (EStep, the documents)."""
+        batch = Documents.of(docs)
         est = doc_e_step(
-            eb,
-            self.elog_sticks()[None, :],
-            cnt,
+            self.elog_beta()[None],
+            self.elog_sticks()[None],
+            batch,
             self.alpha,
             self.T,
             self.max_iter,
             self.var_converge,
         )
-        return est, ids, cnt
+        return est, batch
 
     def bound(self, docs: list[Doc]) -> np.ndarray:
         """Per-document variational bound (the likelihood of Wang et al.)."""
@@ -285,13 +322,13 @@ class OnlineHDP:
         λ − η and m is replaced by its new one: since then λ = η + Σ_j (Eq. 4.5's
         statistics), this is the exact coordinate-ascent step of the batch bound
         Eq. 4.4 for the chunk's documents (Algorithm 6.1's repeated use of a view)."""
-        est, ids, cnt = self.e_step(docs)
+        est, batch = self.e_step(docs)
         scale = corpus_size / len(docs)
         ss_beta = np.zeros_like(self.lam)
         # Σ_t ϕ_jtk Σ_n ζ_jnt I[w_jn = w] for every (k, w_jn), weighted by counts
-        contrib = est.var_phi.transpose(0, 2, 1) @ (est.phi * cnt[:, :, None]).transpose(0, 2, 1)
-        for k_block, w in zip(contrib, ids, strict=True):
-            np.add.at(ss_beta.T, w, k_block.T)
+        topic_word_counts(
+            est.var_phi, est.phi, est.offsets, batch.ptr, batch.words, batch.counts, ss_beta
+        )
         ss_sticks = est.var_phi.sum(axis=(0, 1))
         if self.corpus_average and previous is not None:
             self.lam = np.maximum(self.lam + ss_beta - previous[0], self.eta)
@@ -317,9 +354,8 @@ class OnlineHDP:
 
     def topic_proportions(self, docs: list[Doc]) -> np.ndarray:
         """Each document's expected topic mixture over the K corpus topics (B, K)."""
-        est, _, cnt = self.e_step(docs)
-        w = (est.phi * cnt[:, :, None]).sum(axis=1)  # (B, T)
-        mix = np.einsum("bt,btk->bk", w, est.var_phi)
+        est = self.e_step(docs)[0]
+        mix = np.einsum("bt,btk->bk", est.topic_counts, est.var_phi)
         return mix / np.maximum(mix.sum(axis=1, keepdims=True), 1e-300)
 
     # -- persistence ------------------------------------------------------------------

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from perception.features import Features
-from perception.hdp import OnlineHDP, doc_e_step, pad_docs, to_doc
+from perception.hdp import Documents, OnlineHDP, doc_e_step, to_doc
 
 
 @dataclass(frozen=True)
@@ -105,18 +105,10 @@ class LocalHDP:
         if not self.models:
             return {}
         labels, eb, es = self._stacked()
-        ids, cnt = pad_docs([to_doc(x.bow)])
+        doc = Documents.of([to_doc(x.bow)])
         c = self.config
-        est = doc_e_step(
-            eb[:, :, ids[0]],
-            es,
-            np.repeat(cnt, len(labels), axis=0),
-            c.alpha,
-            c.T,
-            c.max_iter,
-            c.var_converge,
-        )
-        per_word = est.bound / max(cnt.sum(), 1.0)
+        est = doc_e_step(eb, es, doc, c.alpha, c.T, c.max_iter, c.var_converge)
+        per_word = est.bound / max(doc.counts.sum(), 1.0)
         return dict(zip(labels, per_word.tolist(), strict=True))
 
     def ask(self, x: Features) -> tuple[str | None, dict[str, float]]:

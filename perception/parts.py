@@ -120,7 +120,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from perception.good import pinpoint_descriptors
-from perception.hdp import OnlineHDP, doc_e_step
+from perception.hdp import Documents, OnlineHDP, doc_e_step
 from perception.keypoints import length_unit, surface_normals, voxel_keypoints
 from perception.local_hdp import HDPConfig
 from perception.spin_image import local_to_global_spin_images, spin_images
@@ -354,33 +354,25 @@ class PartSegmenter:
 
     def loglik(self, counts: np.ndarray, labels: Sequence[Label]) -> np.ndarray:
         """Score (``self.score``; the variational bound by default) of each document
-        under each label ``(M, L)``: one batched document step over (document,
-        label) pairs, ``chunk`` documents at a time."""
+        under each label ``(M, L)``: one document step over every (document,
+        label) pair."""
         eb = np.stack([self.models[lab].elog_beta() for lab in labels])  # (L, K, V)
         es = np.stack([self.models[lab].elog_sticks() for lab in labels])  # (L, K)
-        predictive = self.score == "predictive"
-        if predictive:
+        h, docs = self.hdp, Documents.from_counts(counts)
+        est = doc_e_step(eb, es, docs, h.alpha, h.T, h.max_iter, h.var_converge)
+        out = est.bound
+        if self.score == "predictive":
             lam = np.stack([self.models[lab].lam for lab in labels])
             mean_phi = lam / lam.sum(axis=2, keepdims=True)  # E[φ_kw] (L, K, V)
-        n_lab, h = len(labels), self.hdp
-        out = np.empty((len(counts), n_lab))
-        for start in range(0, len(counts), self.chunk):
-            block = counts[start : start + self.chunk]
-            used = np.flatnonzero(block.any(axis=0))
-            cnt = np.repeat(block[:, used], n_lab, axis=0)  # (b·L, N)
-            e_beta = np.tile(eb[:, :, used], (len(block), 1, 1))
-            e_sticks = np.tile(es, (len(block), 1))
-            est = doc_e_step(e_beta, e_sticks, cnt, h.alpha, h.T, h.max_iter, h.var_converge)
-            if predictive:
-                w = (est.phi * cnt[:, :, None]).sum(axis=1)  # (b·L, T)
-                theta = np.einsum("bt,btk->bk", w, est.var_phi)
-                theta /= np.maximum(theta.sum(axis=1, keepdims=True), 1e-300)
-                mp = np.tile(mean_phi[:, :, used], (len(block), 1, 1))  # (b·L, K, N)
-                pw = np.einsum("bk,bkn->bn", theta, mp)
-                val = np.sum(cnt * np.log(np.maximum(pw, 1e-300)), axis=1)
-            else:
-                val = est.bound
-            out[start : start + len(block)] = val.reshape(len(block), n_lab)
+            theta = np.einsum("bt,btk->bk", est.topic_counts, est.var_phi)
+            theta /= np.maximum(theta.sum(axis=1, keepdims=True), 1e-300)
+            pair = np.repeat(np.arange(len(theta)), np.diff(est.offsets))  # each ζ row's pair
+            entry = docs.ptr[pair // len(labels)] + np.arange(len(pair)) - est.offsets[pair]
+            pw = np.einsum(
+                "rk,rk->r", theta[pair], mean_phi[pair % len(labels), :, docs.words[entry]]
+            )
+            out = np.bincount(pair, docs.counts[entry] * np.log(np.maximum(pw, 1e-300)), len(theta))
+        out = out.reshape(len(counts), len(labels))
         if self.score == "eq4.3":
             share = [
                 self.models[lab].corpus_bound() / max(self.documents[lab], 1) for lab in labels

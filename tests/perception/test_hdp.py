@@ -1,6 +1,9 @@
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.special import gammaln, psi
 
-from perception.hdp import OnlineHDP, doc_e_step, expect_log_sticks, to_doc
+from perception.hdp import Documents, OnlineHDP, doc_e_step, expect_log_sticks, to_doc
 from perception.lda import OnlineLDA
 
 
@@ -32,16 +35,71 @@ def test_batched_e_step_equals_one_by_one():
     assert np.allclose(batch, single)
 
 
+def _softmax(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    log = x - x.max(axis=-1, keepdims=True)
+    log -= np.log(np.exp(log).sum(axis=-1, keepdims=True))
+    return log, np.exp(log)
+
+
+def _wang_doc_e_step(eb, es, words, counts, alpha, T, max_iter, converge):
+    """Wang et al.'s ``doc_e_step`` for one document under one model, written plainly:
+    returns (bound, ϕ, ζ, iterations)."""
+    eb = eb[:, words]  # (K, N)
+    phi, es2, old = np.full((len(words), T), 1.0 / T), np.zeros(T), -1e100
+    for it in range(1, max_iter + 1):
+        log_v, v = _softmax(phi.T @ (eb * counts).T + (es if it > 3 else 0.0))
+        word_term = (v @ eb).T
+        log_z, phi = _softmax(word_term + (es2 if it > 3 else 0.0))
+        s = (phi * counts[:, None]).sum(axis=0)
+        a, b = 1.0 + s[:-1], alpha + np.cumsum(s[1:][::-1])[::-1]
+        es2 = expect_log_sticks(a, b)
+        dig = psi(a + b)
+        bound = (
+            np.sum((es - log_v) * v)
+            + (T - 1) * np.log(alpha)
+            + np.sum((1 - a) * (psi(a) - dig) + (alpha - b) * (psi(b) - dig))
+            - np.sum(gammaln(a + b) - gammaln(a) - gammaln(b))
+            + np.sum((es2 - log_z) * phi * counts[:, None])
+            + np.sum(phi * counts[:, None] * word_term)
+        )
+        change, old = (bound - old) / abs(old), bound
+        if (0 <= change <= converge and it > 3) or it == max_iter:
+            return bound, v, phi, it
+    raise AssertionError("unreachable")
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 10_000), n_docs=st.integers(1, 4), n_models=st.integers(1, 3))
+def test_compiled_e_step_matches_wang_et_al_per_document(seed, n_docs, n_models):
+    """Every (document, model) pair of a batch, with its own words only, gives what
+    the plain one-document step gives: bound, ϕ, ζ and iteration count."""
+    rng = np.random.default_rng(seed)
+    models = [OnlineHDP(40, K=6, T=4, seed=seed + i) for i in range(n_models)]
+    for m in models:
+        m.update([to_doc(d) for d in _corpus(4, seed + 50)], 20)
+    eb = np.stack([m.elog_beta() for m in models])
+    es = np.stack([m.elog_sticks() for m in models])
+    docs = [to_doc(d * rng.integers(0, 2, 40)) for d in _corpus(n_docs, seed + 99)]
+    est = doc_e_step(eb, es, Documents.of(docs), 1.0, 4, 30, 1e-4)
+    for j, (words, counts) in enumerate(docs):
+        for m in range(n_models):
+            p = j * n_models + m
+            bound, v, z, it = _wang_doc_e_step(eb[m], es[m], words, counts, 1.0, 4, 30, 1e-4)
+            assert np.isclose(est.bound[p], bound, rtol=1e-10)
+            assert est.iterations[p] == it
+            assert np.allclose(est.var_phi[p], v, atol=1e-10)
+            assert np.allclose(est.phi[est.offsets[p] : est.offsets[p + 1]], z, atol=1e-10)
+            assert np.allclose(est.topic_counts[p], (z * counts[:, None]).sum(axis=0))
+
+
 def test_bound_increases_after_warm_up():
     model = OnlineHDP(40, K=20, T=8)
     for d in _corpus(30, 2):
         model.update([to_doc(d)], 30)
-    doc = to_doc(_corpus(1, 3)[0])
-    eb = model.elog_beta()[:, doc[0]][None]
+    doc = Documents.of([to_doc(_corpus(1, 3)[0])])
+    eb, es = model.elog_beta()[None], model.elog_sticks()[None]
     bounds = [
-        doc_e_step(
-            eb, model.elog_sticks()[None], doc[1][None], 1.0, 8, max_iter=i, var_converge=0.0
-        ).bound[0]
+        doc_e_step(eb, es, doc, 1.0, 8, max_iter=i, var_converge=0.0).bound[0]
         for i in (4, 8, 16, 32)
     ]
     assert np.all(np.diff(bounds) >= -1e-8)
@@ -52,9 +110,9 @@ def test_update_is_eq_4_5_to_4_10():
     model = OnlineHDP(40, K=10, T=5, seed=3)
     doc = to_doc(_corpus(1, 4)[0])
     lam0, m0 = model.lam.copy(), model.m.copy()
-    est, ids, cnt = model.e_step([doc])
+    est, batch = model.e_step([doc])
     ss = np.zeros_like(lam0)
-    ss[:, ids[0]] = est.var_phi[0].T @ (est.phi[0] * cnt[0][:, None]).T
+    ss[:, batch.words] = est.var_phi[0].T @ (est.phi * batch.counts[:, None]).T
     rho = (model.tau0 + 1) ** -model.kappa
     model.update([doc], 7)
     lam = lam0 + rho * (-lam0 + model.eta + 7 * ss)
@@ -114,10 +172,12 @@ def test_online_lda_fits_better_than_uniform():
 
 def _stats(model: OnlineHDP, docs) -> np.ndarray:
     """Σ_j Σ_t ϕ_jtk ζ_jnt·counts (Eq. 4.5's statistics) of ``docs`` under ``model``."""
-    est, ids, cnt = model.e_step(docs)
+    est, batch = model.e_step(docs)
     ss = np.zeros_like(model.lam)
     for j in range(len(docs)):
-        np.add.at(ss.T, ids[j], (est.var_phi[j].T @ (est.phi[j] * cnt[j][:, None]).T).T)
+        rows, entries = slice(*est.offsets[j : j + 2]), slice(*batch.ptr[j : j + 2])
+        zeta = est.phi[rows] * batch.counts[entries, None]
+        ss[:, batch.words[entries]] += est.var_phi[j].T @ zeta.T
     return ss
 
 
