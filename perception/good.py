@@ -73,13 +73,9 @@ def _pinpoint_histograms(
     for bit that of the vectorised form it replaced (a K × N × 3 array)."""
     out = np.zeros((len(keypoints), 3, n_cells))
     for i in range(len(keypoints)):
-        k = keypoints[i]
+        kx, ky, kz = points[keypoints[i], 0], points[keypoints[i], 1], points[keypoints[i], 2]
         for j in range(len(points)):
-            dx, dy, dz = (
-                points[j, 0] - points[k, 0],
-                points[j, 1] - points[k, 1],
-                points[j, 2] - points[k, 2],
-            )
+            dx, dy, dz = points[j, 0] - kx, points[j, 1] - ky, points[j, 2] - kz
             w = max(1.0 - np.sqrt((dx * dx + dy * dy) + dz * dz) / length, 0.0)
             w = w * w
             for plane in range(3):

@@ -43,7 +43,7 @@ def e_iteration(
     E[log β] and E[log π] terms (off for the first three iterations)."""
     n_topics, n_corpus = var_phi.shape[1], var_phi.shape[2]
     raw = np.empty((n_topics, n_corpus))
-    word_term = np.empty(n_topics)
+    word_term, logit = np.empty(n_topics), np.empty(n_topics)
     for p in range(len(pair_doc)):
         if not active[p]:
             continue
@@ -82,15 +82,14 @@ def e_iteration(
                 for k in range(n_corpus):
                     acc += var_phi[p, t, k] * elog_beta_t[m, w, k]
                 word_term[t] = acc
-                top = max(top, acc + elog_sticks_2nd[p, t] if with_sticks else acc)
+                logit[t] = acc + elog_sticks_2nd[p, t] if with_sticks else acc
+                top = max(top, logit[t])
             total = 0.0
             for t in range(n_topics):
-                x = word_term[t] + elog_sticks_2nd[p, t] if with_sticks else word_term[t]
-                total += np.exp(x - top)
+                total += np.exp(logit[t] - top)
             log_total = np.log(total)
             for t in range(n_topics):
-                x = word_term[t] + elog_sticks_2nd[p, t] if with_sticks else word_term[t]
-                log_z = x - top - log_total
+                log_z = logit[t] - top - log_total
                 z = np.exp(log_z)
                 phi[row + j, t] = z
                 topic_counts[p, t] += z * c
