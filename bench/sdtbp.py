@@ -12,10 +12,12 @@ and the exact solve; prints time, iterations, energy, gap to the optimum, the
 thesis "acceleration" ``1 − t / t_DT-BP`` and the time ratio to the exact solve;
 writes JSON and PNGs (Fig. 5.3 style; ``bench/sdtbp_<image>.png``, with ``_<size>`` unless
 128).  ``--repeat N`` runs every method N times, in N rounds of all methods, and reports
-each method's fastest run.
+each method's fastest run.  ``--threads N`` gives every method N cores: BP sweeps
+each colour of the checkerboard with N threads, the min-cut deals its levels out to
+N forked processes (default: all cores; ``--threads 1`` is the serial comparison).
 
     python bench/sdtbp.py --json bench/sdtbp.json [--image camera] [--size 128] [--labels 256]
-        [--repeat 1]
+        [--repeat 1] [--threads N]
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import sys
 from pathlib import Path
 
 import matplotlib
+import numba
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -107,7 +110,13 @@ def main() -> None:
         "--repeat", type=int, default=1,
         help="run every method this many times and keep its fastest run (the host is noisy)",
     )  # fmt: skip
+    parser.add_argument(
+        "--threads", type=int, default=numba.config.NUMBA_NUM_THREADS,
+        help="cores for every method: BP's threads and the min-cut's forked workers "
+        "(default: all)",
+    )  # fmt: skip
     args = parser.parse_args()
+    numba.set_num_threads(args.threads)
 
     _, observed, hole = make_problem(args.size, args.labels, image=args.image)
     data = data_cost(observed, hole, args.labels)
@@ -127,7 +136,7 @@ def main() -> None:
             run = belief_propagation(data, graph, **kwargs)
             if name not in runs or run.seconds < runs[name].seconds:
                 runs[name] = run
-        solved = exact_convex(data, graph)
+        solved = exact_convex(data, graph, workers=args.threads)
         if exact is None or solved[1] < exact[1]:
             exact = solved
     opt_labels, opt_seconds = exact
@@ -145,13 +154,14 @@ def main() -> None:
         "beta": BETA,
         "s": 1.0,
         "repeat": args.repeat,
+        "threads": args.threads,
     }
     args.json.write_text(json.dumps(result, indent=2) + "\n")
 
     base = runs["dtbp"]
     table = Table(
         title=f"SDT-BP on {args.image} {args.size}² × {args.labels} labels (s = 1, linear), "
-        f"fastest of {args.repeat} run(s) each"
+        f"fastest of {args.repeat} run(s) each, {args.threads} core(s)"
     )
     for col in ["method", "seconds", "iter", "stop", "energy", "gap to opt", "ΔE vs DT-BP",
                 "accel. vs DT-BP", "accel. vs DT-BP β", "time / maxflow", "label ops"]:  # fmt: skip

@@ -27,6 +27,7 @@ keypoints of one object share it, and each projection is normalised to sum 1.
 from __future__ import annotations
 
 import numpy as np
+from numba import prange
 
 from perception.jit import njit
 from perception.reference_frame import to_frame
@@ -63,16 +64,18 @@ def _counts(cell: np.ndarray, n_bins: int) -> np.ndarray:
     return np.stack([np.bincount(f, minlength=n_bins * n_bins) for f in _plane_cells(cell, n_bins)])
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _pinpoint_histograms(
     points: np.ndarray, keypoints: np.ndarray, flat: np.ndarray, length: float, n_cells: int
 ) -> np.ndarray:
     """(K, 3, n*n) projection histograms with Eq. 6.4's weights ``max(0, 1 − d/l)²``
     of every point for each keypoint, summed in the points' order. The squared
     distance is summed as ``(x + y) + z``, numpy's order, so the result is bit
-    for bit that of the vectorised form it replaced (a K × N × 3 array)."""
+    for bit that of the vectorised form it replaced (a K × N × 3 array).
+    Keypoints are independent and run on numba's threads, with the same result
+    whatever their number."""
     out = np.zeros((len(keypoints), 3, n_cells))
-    for i in range(len(keypoints)):
+    for i in prange(len(keypoints)):
         kx, ky, kz = points[keypoints[i], 0], points[keypoints[i], 1], points[keypoints[i], 2]
         for j in range(len(points)):
             dx, dy, dz = points[j, 0] - kx, points[j, 1] - ky, points[j, 2] - kz

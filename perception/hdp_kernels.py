@@ -12,11 +12,12 @@ the union of its words.
 from __future__ import annotations
 
 import numpy as np
+from numba import prange
 
 from perception.jit import njit
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def e_iteration(
     elog_beta_t: np.ndarray,
     elog_sticks: np.ndarray,
@@ -40,16 +41,18 @@ def e_iteration(
     writes Σ_n ζ_nt c_n (``topic_counts``, (B, T)) and the bound's three
     ζ/ϕ-dependent sums (``terms``, (B, 3)): Σ (E[log β] − log ϕ) ϕ,
     Σ log ζ · ζ c and Σ ζ c · Σ_k ϕ E[log φ]. ``with_sticks``: include the
-    E[log β] and E[log π] terms (off for the first three iterations)."""
+    E[log β] and E[log π] terms (off for the first three iterations).
+
+    Pairs are independent and run on numba's threads, with the same result
+    whatever their number."""
     n_topics, n_corpus = var_phi.shape[1], var_phi.shape[2]
-    raw = np.empty((n_topics, n_corpus))
-    word_term, logit = np.empty(n_topics), np.empty(n_topics)
-    for p in range(len(pair_doc)):
+    for p in prange(len(pair_doc)):
         if not active[p]:
             continue
+        raw = np.zeros((n_topics, n_corpus))
+        word_term, logit = np.empty(n_topics), np.empty(n_topics)
         m, start = pair_model[p], ptr[pair_doc[p]]
         n_words, row = ptr[pair_doc[p] + 1] - start, offsets[p]
-        raw[:] = 0.0
         for j in range(n_words):
             c, w = counts[start + j], words[start + j]
             for t in range(n_topics):

@@ -4,6 +4,13 @@ Compiled kernels are cached next to their module (``cache=True``); where the
 package directory is read-only (an installed wheel, a shared checkout) the
 cache goes to the temporary directory instead, so importing never fails and a
 second process does not recompile.
+
+Kernels with ``parallel=True`` run on numba's OpenMP threading layer (Debian's
+``libgomp1``, which the setup installs).  It is thread-safe, and the Streamlit
+app calls the kernels from several threads, which numba's fallback
+``workqueue`` layer does not allow; numba's ``threadsafe`` choice would try
+TBB first and warn about the older TBB on the path.  ``NUMBA_THREADING_LAYER``
+overrides the choice.
 """
 
 from __future__ import annotations
@@ -15,6 +22,10 @@ from pathlib import Path
 if "NUMBA_CACHE_DIR" not in os.environ and not os.access(Path(__file__).parent, os.W_OK):
     os.environ["NUMBA_CACHE_DIR"] = os.path.join(tempfile.gettempdir(), "seewhy-numba")
 
+import numba  # noqa: E402
 from numba import njit  # noqa: E402
+
+if "NUMBA_THREADING_LAYER" not in os.environ:
+    numba.config.THREADING_LAYER = "omp"
 
 __all__ = ["njit"]

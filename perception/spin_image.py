@@ -15,13 +15,14 @@ enough to cover every point of the object (:func:`local_to_global_spin_images`).
 from __future__ import annotations
 
 import numpy as np
+from numba import prange
 from scipy.spatial import cKDTree
 
 from perception.jit import njit
 from perception.keypoints import length_unit
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _images(
     points: np.ndarray,
     normals: np.ndarray,
@@ -40,17 +41,18 @@ def _images(
     products are summed as ``(x + z) + y``, numpy's ``einsum`` order. The
     images are therefore bit for bit those of the vectorised numpy form (one
     ``bincount`` per corner) that this kernel replaced, and so are the results
-    recorded in ``bench/RESULTS.md``."""
+    recorded in ``bench/RESULTS.md``.  Keypoints are independent and run on
+    numba's threads; each sums its own neighbours in order, so the images do
+    not depend on the number of threads."""
     bin_size = support_length / width
     ncol = 2 * width + 1
     size = (width + 1) * ncol
     out = np.zeros((len(keypoints), size))
-    corners = np.empty((4, size))
-    for i in range(len(keypoints)):
+    for i in prange(len(keypoints)):
         k = keypoints[i]
         px, py, pz = points[k, 0], points[k, 1], points[k, 2]
         nx, ny, nz = normals[k, 0], normals[k, 1], normals[k, 2]
-        corners[:] = 0.0
+        corners = np.zeros((4, size))
         count = 0
         for j in range(starts[i], ends[i]):
             c = cols[j]

@@ -17,6 +17,7 @@ live entries contiguous and small enough to stay in cache.
 from __future__ import annotations
 
 import numpy as np
+from numba import prange
 
 from perception.jit import njit
 
@@ -319,6 +320,28 @@ def sweep(
         if after[p] and not decide_first:
             changes += decide_node(total, p, lo, hi, decision)
     return ops, changes
+
+
+@njit(cache=True, parallel=True)
+def sweep_independent(nodes: np.ndarray, blocks: int, *state: object) -> tuple:
+    """:func:`sweep` over an *independent* set of nodes, ``blocks`` runs of it in parallel.
+
+    ``state`` is the rest of :func:`sweep`'s arguments.  No two of ``nodes`` may be
+    neighbours (a colour of the checkerboard).  A node then reads only messages its
+    neighbours wrote before this sweep and writes only its own messages, range and
+    label, so the order within the set changes nothing: the result is bit for bit
+    :func:`sweep`'s, whatever the number of threads.
+    """
+    links, store, lo, hi, settled, decision, decide_first, cost, weight, truncation = state
+    bounds = np.linspace(0, len(nodes), blocks + 1).astype(np.int64)
+    ops = np.zeros(blocks, dtype=np.int64)
+    changes = np.zeros(blocks, dtype=np.int64)
+    for i in prange(blocks):
+        ops[i], changes[i] = sweep(
+            nodes[bounds[i] : bounds[i + 1]], links, store, lo, hi, settled, decision,
+            decide_first, cost, weight, truncation,
+        )  # fmt: skip
+    return ops.sum(), changes.sum()
 
 
 @njit(cache=True, inline="always")

@@ -18,6 +18,11 @@ Readings chosen where the thesis is loose (documented here once):
   the iteration), unless that iteration may be the last, and any other node after
   the sweep (:meth:`Graph.decision_points`).  A node down to one live label ``a``
   sends ``V(a, ·)`` whatever it hears, so it sends once and then rests.
+* Each colour of the checkerboard is an independent set: its nodes read only the
+  other colour's messages and write only their own, so a sweep over it runs on
+  several threads (:func:`perception.sdtbp.kernels.sweep_independent`, from
+  ``PARALLEL_FROM`` nodes per thread on) and gives bit for bit the serial result.
+  Other orders (the k-NN graphs) are swept serially, in order.
 * Pruned labels stay pruned; a node's live labels are kept as one interval (see
   :func:`perception.sdtbp.kernels.decide_node`).  Instead of the thesis' "large
   constant 1000" for pruned labels, the passes simply skip them, which is the same
@@ -35,6 +40,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Literal
 
+import numba
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -47,6 +53,8 @@ _COSTS = {"linear": kernels.LINEAR, "truncated": kernels.TRUNCATED, "potts": ker
 _PRUNING = {"none": kernels.NO_PRUNING, "static": kernels.STATIC, "dynamic": kernels.DYNAMIC}
 # Repack the message store once the live labels fall below 1/REPACK_BELOW of it.
 REPACK_BELOW = 2
+# Sweep an independent set in parallel from this many nodes per thread on.
+PARALLEL_FROM = 1024
 
 
 @dataclass(frozen=True)
@@ -201,6 +209,16 @@ class EarlyStopping:
         return self.stale + 1 > self.beta
 
 
+def parallel_blocks(nodes: int) -> int:
+    """Runs to split an independent set of ``nodes`` into, one per thread or 1 (serial).
+
+    A set of fewer than ``PARALLEL_FROM`` nodes per thread stays serial: starting the
+    threads would cost more than it saves.
+    """
+    threads = numba.get_num_threads()
+    return threads if nodes >= PARALLEL_FROM * threads > PARALLEL_FROM else 1
+
+
 @dataclass
 class BPResult:
     """Outcome of :func:`belief_propagation`."""
@@ -264,15 +282,22 @@ def belief_propagation(
     converged = stopped_early = False
     start = time.perf_counter()
 
-    def send(nodes: np.ndarray, decide_first: bool) -> int:
+    def send(nodes: np.ndarray, decide_first: bool, independent: bool) -> int:
         nonlocal ops
-        swept, c = kernels.sweep(
-            nodes, links, store, lo, hi, settled, decision, decide_first, *args
-        )
+        blocks = parallel_blocks(len(nodes)) if independent else 1
+        if blocks > 1:
+            swept, c = kernels.sweep_independent(
+                nodes, blocks, links, store, lo, hi, settled, decision, decide_first, *args
+            )
+        else:
+            swept, c = kernels.sweep(
+                nodes, links, store, lo, hi, settled, decision, decide_first, *args
+            )
         ops += swept
         return int(c)
 
-    pending = send(head, False) + send(tail, False)
+    tail_independent = bool(after[tail].all())
+    pending = send(head, False, True) + send(tail, False, tail_independent)
     while True:
         pending += kernels.decide_and_prune(later, links, store, lo, hi, decision)
         # The head's labels and pruning finish the iteration, fused with its next sends
@@ -285,7 +310,7 @@ def belief_propagation(
         if may_stop:
             c = pending + kernels.decide_and_prune(head, links, store, lo, hi, decision)
         else:
-            c = pending + send(head, True)
+            c = pending + send(head, True, True)
         changes.append(c)
         if c == 0:
             converged = True
@@ -297,7 +322,7 @@ def belief_propagation(
             break
         if (hi - lo + 1).sum() * REPACK_BELOW < len(store[0]):
             store = kernels.repack(graph.indices, store, lo, hi)
-        pending = (send(head, False) if may_stop else 0) + send(tail, False)
+        pending = (send(head, False, True) if may_stop else 0) + send(tail, False, tail_independent)
     seconds = time.perf_counter() - start
     return BPResult(
         labels=labels,

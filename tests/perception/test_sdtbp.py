@@ -139,6 +139,53 @@ def test_exact_convex_solver_matches_brute_force() -> None:
     )
 
 
+def test_forked_min_cuts_give_the_serial_labels(inpainting: tuple) -> None:
+    data, graph, optimum = inpainting
+    serial, _ = exact_convex(data, graph)
+    forked, _ = exact_convex(data, graph, workers=3)
+    assert np.array_equal(forked, serial)
+    assert energy(forked, data, graph) == optimum
+
+
+def split_sweeps(monkeypatch, blocks: int) -> list[np.ndarray]:
+    """Make every independent set go through :func:`kernels.sweep_independent` in
+    ``blocks`` runs, and record the node sets it is given."""
+    calls: list[np.ndarray] = []
+    real = kernels.sweep_independent
+
+    def recorded(nodes: np.ndarray, n_blocks: int, *args):
+        assert n_blocks == blocks
+        calls.append(nodes.copy())
+        return real(nodes, n_blocks, *args)
+
+    monkeypatch.setattr(kernels, "sweep_independent", recorded)
+    monkeypatch.setattr(solver, "parallel_blocks", lambda nodes: blocks)
+    return calls
+
+
+@pytest.mark.parametrize(("cost", "w", "t"), COSTS)
+@pytest.mark.parametrize("pruning", ["none", "static", "dynamic"])
+def test_parallel_colour_sweeps_give_the_serial_run(
+    monkeypatch, pruning: str, cost: str, w: float, t: float
+) -> None:
+    """Both colours of a checkerboard, each cut into runs swept on numba's threads,
+    give bit for bit the serial run: every count, label, live range and energy."""
+    rng = np.random.default_rng(4)
+    height, width, k = 23, 29, 12
+    graph = grid_graph(height, width)
+    data = -np.log(rng.dirichlet(np.ones(k), size=height * width))
+    run = dict(cost=cost, weight=w, truncation=t, pruning=pruning, b_conf=6.0, beta=5)
+    serial = belief_propagation(data, graph, max_iter=60, **run)
+    calls = split_sweeps(monkeypatch, blocks=5)
+    split = belief_propagation(data, graph, max_iter=60, **run)
+    assert {len(nodes) for nodes in calls} == {334, 333}  # black squares, white squares
+    assert split.changes == serial.changes
+    assert split.label_ops == serial.label_ops
+    assert np.array_equal(split.labels, serial.labels)
+    assert np.array_equal(split.live, serial.live)
+    assert split.energy == serial.energy
+
+
 @pytest.fixture(scope="module")
 def inpainting() -> tuple[np.ndarray, object, float]:
     """32×32, 32 grey levels: smooth blobs + salt & pepper + a hole (§5.4 in miniature)."""
@@ -325,3 +372,23 @@ def test_a_settled_node_sends_its_pairwise_cost(cost: str, w: float, t: float) -
     expected = pairwise_cost(np.full(7, a), f, cost, w, t)
     np.testing.assert_array_equal(store[2][1:8], expected.astype(np.float32))
     assert ops == 7
+
+
+@settings(max_examples=60, deadline=None)
+@given(bp_problems())
+def test_only_independent_sets_are_swept_in_parallel(problem: tuple) -> None:
+    """Whatever the graph and order, a node set swept in parallel holds no edge, and
+    the run is the serial one."""
+    data, graph, cost, w, t, pruning, b_conf, beta = problem
+    serial = belief_propagation(data, graph, cost, w, t, pruning, b_conf, beta, 12)
+    with pytest.MonkeyPatch.context() as monkeypatch:
+        calls = split_sweeps(monkeypatch, blocks=3)
+        split = belief_propagation(data, graph, cost, w, t, pruning, b_conf, beta, 12)
+    for nodes in calls:
+        inside = np.zeros(graph.n_nodes, dtype=bool)
+        inside[nodes] = True
+        p, q = graph.edges()
+        assert not np.any(inside[p] & inside[q])
+    assert split.changes == serial.changes
+    assert np.array_equal(split.labels, serial.labels)
+    assert np.array_equal(split.live, serial.live)
