@@ -216,7 +216,9 @@ def parallel_blocks(nodes: int) -> int:
     threads would cost more than it saves.
     """
     threads = numba.get_num_threads()
-    return threads if nodes >= PARALLEL_FROM * threads > PARALLEL_FROM else 1
+    if threads > 1 and nodes >= PARALLEL_FROM * threads:
+        return threads
+    return 1
 
 
 @dataclass
@@ -296,6 +298,7 @@ def belief_propagation(
         ops += swept
         return int(c)
 
+    # Nodes whose neighbours all send before them cannot be neighbours of each other.
     tail_independent = bool(after[tail].all())
     pending = send(head, False, True) + send(tail, False, tail_independent)
     while True:
