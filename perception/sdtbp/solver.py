@@ -284,23 +284,21 @@ def belief_propagation(
     converged = stopped_early = False
     start = time.perf_counter()
 
-    def send(nodes: np.ndarray, decide_first: bool, independent: bool) -> int:
+    head_blocks = parallel_blocks(len(head))
+    # Nodes whose neighbours all send before them cannot be neighbours of each other.
+    tail_blocks = parallel_blocks(len(tail)) if after[tail].all() else 1
+
+    def send(nodes: np.ndarray, blocks: int, decide_first: bool) -> int:
         nonlocal ops
-        blocks = parallel_blocks(len(nodes)) if independent else 1
+        state = (links, store, lo, hi, settled, decision, decide_first, *args)
         if blocks > 1:
-            swept, c = kernels.sweep_independent(
-                nodes, blocks, links, store, lo, hi, settled, decision, decide_first, *args
-            )
+            swept, c = kernels.sweep_independent(nodes, blocks, *state)
         else:
-            swept, c = kernels.sweep(
-                nodes, links, store, lo, hi, settled, decision, decide_first, *args
-            )
+            swept, c = kernels.sweep(nodes, *state)
         ops += swept
         return int(c)
 
-    # Nodes whose neighbours all send before them cannot be neighbours of each other.
-    tail_independent = bool(after[tail].all())
-    pending = send(head, False, True) + send(tail, False, tail_independent)
+    pending = send(head, head_blocks, False) + send(tail, tail_blocks, False)
     while True:
         pending += kernels.decide_and_prune(later, links, store, lo, hi, decision)
         # The head's labels and pruning finish the iteration, fused with its next sends
@@ -313,7 +311,7 @@ def belief_propagation(
         if may_stop:
             c = pending + kernels.decide_and_prune(head, links, store, lo, hi, decision)
         else:
-            c = pending + send(head, True, True)
+            c = pending + send(head, head_blocks, True)
         changes.append(c)
         if c == 0:
             converged = True
@@ -325,7 +323,8 @@ def belief_propagation(
             break
         if (hi - lo + 1).sum() * REPACK_BELOW < len(store[0]):
             store = kernels.repack(graph.indices, store, lo, hi)
-        pending = (send(head, False, True) if may_stop else 0) + send(tail, False, tail_independent)
+        pending = send(head, head_blocks, False) if may_stop else 0
+        pending += send(tail, tail_blocks, False)
     seconds = time.perf_counter() - start
     return BPResult(
         labels=labels,
