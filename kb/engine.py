@@ -34,8 +34,8 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import TypeVar
 
-from sqlalchemy import Connection, Engine, create_engine, event, text
-from sqlalchemy.exc import OperationalError
+from sqlalchemy import Connection, Engine, create_engine, event, make_url, text
+from sqlalchemy.exc import ArgumentError, OperationalError
 
 DEFAULT_URL = "sqlite:///seewhy.db"
 BUSY_TIMEOUT_MS = 30_000
@@ -53,6 +53,14 @@ T = TypeVar("T")
 def resolve_url(url: str | None = None) -> str:
     """``url``, else ``$SEEWHY_KB``, else the embedded default ``sqlite:///seewhy.db``."""
     return url or os.environ.get("SEEWHY_KB") or DEFAULT_URL
+
+
+def shown_url(url: str) -> str:
+    """``url`` as it may be printed: any password replaced by ``***``."""
+    try:
+        return make_url(url).render_as_string(hide_password=True)
+    except ArgumentError:  # not a URL at all: nothing in it is known to be a password
+        return url
 
 
 def make_engine(url: str) -> Engine:

@@ -7,6 +7,10 @@ class KBError(Exception):
     """Base class: a KB operation was refused; nothing was written."""
 
 
+class UnavailableError(KBError):
+    """The KB's URL names no database that can be opened (unknown driver, bad path, server down)."""
+
+
 class NotFoundError(KBError):
     """A framework, argument, relation or transaction does not exist (or is retracted)."""
 

@@ -26,10 +26,25 @@ from typing import Any
 
 import numpy as np
 from sqlalchemy import Connection, and_, exists, func, insert, literal, or_, select, update
+from sqlalchemy.exc import ArgumentError, NoSuchModuleError, OperationalError
 
 from kb import schema as s
-from kb.engine import make_engine, read_connection, resolve_url, with_retry, write_connection
-from kb.errors import DuplicateError, IntegrityError, KBError, NotFoundError, StaleRevisionError
+from kb.engine import (
+    make_engine,
+    read_connection,
+    resolve_url,
+    shown_url,
+    with_retry,
+    write_connection,
+)
+from kb.errors import (
+    DuplicateError,
+    IntegrityError,
+    KBError,
+    NotFoundError,
+    StaleRevisionError,
+    UnavailableError,
+)
 from kb.formats.document import (
     RELATION_KINDS,
     SOURCES,
@@ -752,8 +767,12 @@ class KnowledgeBase:
 
     def __init__(self, url: str | None = None) -> None:
         self.url = resolve_url(url)
-        self.engine = make_engine(self.url)
-        with_retry(self._migrate)
+        try:
+            self.engine = make_engine(self.url)
+            with_retry(self._migrate)
+        except (ArgumentError, NoSuchModuleError, OperationalError) as exc:
+            reason = getattr(exc, "orig", None) or exc
+            raise UnavailableError(f"cannot open the KB {shown_url(self.url)}: {reason}") from exc
 
     def _migrate(self) -> None:
         with write_connection(self.engine) as conn:

@@ -149,7 +149,10 @@ class Persistent:
     @classmethod
     def load(cls, kb: KnowledgeBase, name: str) -> Self:
         """The learner saved in framework ``name``, attached to it (see :meth:`attach`)."""
-        args = [a for a in kb.arguments(name) if a.source == "learner"]
+        try:
+            args = [a for a in kb.arguments(name) if a.source == "learner"]
+        except NotFoundError:
+            raise NotFoundError(f"the KB has no framework {name!r} to load from") from None
         meta = next((a for a in args if a.kind == META), None)
         if meta is None or meta.label != cls.kind:
             raise NotFoundError(f"framework {name!r} holds no saved {cls.kind} learner")

@@ -401,6 +401,8 @@ class PartSegmenter:
     @classmethod
     def load(cls, directory: str | Path) -> PartSegmenter:
         directory = Path(directory)
+        if not (directory / "parts.json").is_file():
+            raise FileNotFoundError(f"{directory} holds no saved part segmenter (no parts.json)")
         header = json.loads((directory / "parts.json").read_text())
         out = cls(
             PartConfig(**header["config"]),

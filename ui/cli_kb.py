@@ -16,6 +16,7 @@ from rich.table import Table
 from kb import formats
 from kb.errors import KBError
 from kb.store import KnowledgeBase
+from perception.io_checks import CloudFormatError
 from reasoning.framework import FrameworkError
 
 app = typer.Typer(no_args_is_help=True)
@@ -46,7 +47,7 @@ def user_errors() -> Iterator[None]:
     """Turn the project's refusals into a one-line message on stderr and exit code 2."""
     try:
         yield
-    except (formats.FormatError, KBError, FrameworkError, OSError) as exc:
+    except (formats.FormatError, CloudFormatError, KBError, FrameworkError, OSError) as exc:
         err.print(f"[bold red]error:[/] {exc}", highlight=False, markup=True, soft_wrap=True)
         raise typer.Exit(2) from None
 

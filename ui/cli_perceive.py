@@ -18,6 +18,7 @@ from rich.table import Table
 from perception.evaluate import EvalPlan, full_evaluation
 from perception.io import write_pcd, write_ply
 from perception.synthetic import CATEGORIES, CLOUDS
+from ui.cli_kb import user_errors
 
 out = Console()
 data_app = typer.Typer(no_args_is_help=True, help="Synthetic data.")
@@ -47,12 +48,13 @@ def synth(
         raise typer.BadParameter("--format must be pcd or ply")
     write = write_pcd if fmt == "pcd" else write_ply
     parts: dict[str, list[str]] = {}
-    for v in CLOUDS["complete" if complete else "views"](None, per_category, views, seed):
-        folder = out_dir / v.category
-        folder.mkdir(parents=True, exist_ok=True)
-        write(folder / f"{v.instance:03d}_{v.view:02d}.{fmt}", v.points, v.parts, v.normals)
-        parts[v.category] = list(v.part_names)
-    (out_dir / "parts.json").write_text(json.dumps(parts, indent=1) + "\n")
+    with user_errors():
+        for v in CLOUDS["complete" if complete else "views"](None, per_category, views, seed):
+            folder = out_dir / v.category
+            folder.mkdir(parents=True, exist_ok=True)
+            write(folder / f"{v.instance:03d}_{v.view:02d}.{fmt}", v.points, v.parts, v.normals)
+            parts[v.category] = list(v.part_names)
+        (out_dir / "parts.json").write_text(json.dumps(parts, indent=1) + "\n")
     kind = "complete samples" if complete else "views"
     out.print(f"{len(CATEGORIES)} categories × {per_category} × {views} {kind} → {out_dir}")
 
@@ -73,6 +75,8 @@ def evaluate(
     ] = 10,
 ) -> None:
     """Offline 10-fold CV, simulated-teacher experiments and latency (thesis §4.4)."""
+    if json_file is not None and not json_file.parent.is_dir():
+        raise typer.BadParameter(f"no directory {json_file.parent} to write {json_file.name} in")
     plan = EvalPlan(
         offline_per_category,
         3,

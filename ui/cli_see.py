@@ -14,11 +14,13 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+from kb.errors import NotFoundError
 from kb.store import KnowledgeBase
 from perception.io import read_cloud
 from perception.recognise import Recogniser
 from perception.render import recognised, render_segmentations
 from perception.synthetic import CATEGORIES, generate_dataset
+from ui.cli_kb import user_errors
 from ui.cli_learn import KbUrl
 
 out = Console()
@@ -54,16 +56,20 @@ def see(
     ] = None,
 ) -> None:
     """Segment parts, record them in the KB, recognise the category and explain it."""
-    read = read_cloud(cloud)
-    points = read.points
-    with KnowledgeBase(kb) as store:
-        recogniser = Recogniser.load(model, store)
-        seen = recogniser.see(points, store, object_id or cloud.stem, read.normals)
+    with user_errors():
+        read = read_cloud(cloud)
+        with KnowledgeBase(kb) as store:
+            try:
+                recogniser = Recogniser.load(model, store)
+            except (FileNotFoundError, NotFoundError) as exc:
+                hint = f"teach one with `seewhy see-train --model {model}` on this KB"
+                raise type(exc)(f"{exc}; {hint}, or run `seewhy demo`") from None
+            seen = recogniser.see(read.points, store, object_id or cloud.stem, read.normals)
     out.print(seen.text)
     source = "the file's own" if read.normals is not None else "estimated (the file has none)"
     out.print(f"surface normals: {source}")
     if png is not None:
-        drawn = render_segmentations([recognised(points, seen, cloud.name)], png)
+        drawn = render_segmentations([recognised(read.points, seen, cloud.name)], png)
         out.print(f"parts drawn to {drawn}")
 
 

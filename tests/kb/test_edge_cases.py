@@ -5,9 +5,10 @@ from __future__ import annotations
 import pytest
 
 from kb import formats
-from kb.errors import IntegrityError
+from kb.errors import IntegrityError, UnavailableError
 from kb.formats import FormatError
 from kb.formats.document import ArgumentRecord, Document, RelationRecord
+from kb.store import KnowledgeBase
 from reasoning import AF, grounded
 
 ODD_NAMES = [
@@ -82,3 +83,20 @@ def test_unusable_names_are_refused(kb, name):
         kb.add_argument("f", name)
     with pytest.raises(IntegrityError, match="non-empty string"):
         kb.import_document(Document("g", [ArgumentRecord(name)]))
+
+
+@pytest.mark.parametrize(
+    ("url", "shown", "reason"),
+    [
+        ("bogus://x", "bogus://x", "Can't load plugin"),
+        ("sqlite:////no/such/dir/kb.db", "sqlite:////no/such/dir/kb.db", "unable to open"),
+        ("postgresql://bob:secret@127.0.0.1:1/db", "postgresql://bob:***@127.0.0.1:1/db", "1"),
+        ("not a url", "not a url", "Could not parse"),
+    ],
+)
+def test_a_kb_that_cannot_be_opened_is_named_without_its_password(url, shown, reason):
+    with pytest.raises(UnavailableError) as caught:
+        KnowledgeBase(url)
+    message = str(caught.value)
+    assert message.startswith(f"cannot open the KB {shown}: ") and reason in message
+    assert "secret" not in message

@@ -1,7 +1,11 @@
 import numpy as np
 import open3d as o3d
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from perception.io import lzf_decompress, read_cloud, read_pcd_fields, write_pcd, write_ply
+from perception.io_checks import CloudFormatError
 
 
 def test_lzf_literal_and_overlapping_backref():
@@ -86,3 +90,80 @@ def test_written_normals_read_back_with_labels(tmp_path):
         np.testing.assert_allclose(cloud.points, pts, atol=1e-6)
         if suffix == ".pcd":  # Open3D reads PLY and drops the label
             np.testing.assert_array_equal(cloud.labels, labels)
+
+
+ASCII_PCD = (
+    "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n"
+)
+ASCII_PLY = (
+    "ply\nformat ascii 1.0\nelement vertex 2\n"
+    "property float x\nproperty float y\nproperty float z\nend_header\n"
+)
+
+
+@pytest.mark.parametrize(
+    ("name", "text", "where", "problem"),
+    [
+        ("a.pcd", "garbage\n", ":1", "'garbage' is not a PCD header line"),
+        ("a.pcd", "VERSION 0.7\nFIELDS x y z\n", "", "the header ends without a DATA line"),
+        ("a.pcd", ASCII_PCD.replace("SIZE 4 4 4", "SIZE 4 4"), ":3", "3 FIELDS but 2 SIZE"),
+        ("a.pcd", ASCII_PCD.replace("TYPE F F F", "TYPE F F Q"), ":4", "field 'z': TYPE Q"),
+        ("a.pcd", ASCII_PCD.replace("WIDTH 2", "WIDTH two"), ":5", "WIDTH must be integers"),
+        ("a.pcd", ASCII_PCD.replace("POINTS 2", "POINTS 3"), ":7", "not WIDTH × HEIGHT = 2"),
+        ("a.pcd", ASCII_PCD.replace("DATA ascii", "DATA zipped"), ":8", "unknown PCD DATA kind"),
+        ("a.pcd", ASCII_PCD + "1 2 3\n4 5\n", ":10", "expected 3 numbers, found 2"),
+        ("a.pcd", ASCII_PCD + "1 2 3\n4 x 6\n", ":10", "'x' is not a number"),
+        ("a.pcd", ASCII_PCD + "1 2 3\n", ":10", "the data ends after 1 of the 2 points"),
+        ("a.pcd", ASCII_PCD.replace("x y z", "a b c") + "1 2 3\n4 5 6\n", "", "no x, y, z field"),
+        ("a.pcd", ASCII_PCD + "nan nan nan\nnan 1 2\n", "", "no point has finite coordinates"),
+        ("a.ply", "PLY\n", ":1", "not a PLY file"),
+        ("a.ply", ASCII_PLY.replace("ascii", "ebcdic"), ":2", "unknown PLY format 'ebcdic 1.0'"),
+        ("a.ply", ASCII_PLY.replace("vertex 2", "vertex two"), ":3", "'element NAME COUNT'"),
+        ("a.ply", ASCII_PLY.replace("float z", "float w"), ":3", "the vertices lack z"),
+        ("a.ply", ASCII_PLY.replace("end_header\n", ""), "", "no 'end_header' line"),
+        ("a.ply", ASCII_PLY + "1 2 3\n4 5\n", ":9", "expected 3 numbers, found 2"),
+        ("a.ply", ASCII_PLY + "1 2 3\n4 five 6\n", ":9", "'five' is not a number"),
+        ("a.ply", ASCII_PLY + "1 2 3\n", ":9", "the data ends after 1 of the 2 vertices"),
+        ("a.xyz", "1 2 3\n4 5\n", ":2", "expected at least 3 numbers, found 2"),
+        ("a.xyz", "", "", "the file holds no points"),
+        ("a.obj", "v 1 2 3\n", "", "unknown point-cloud suffix '.obj'"),
+    ],
+)
+def test_malformed_clouds_are_refused_naming_file_and_line(tmp_path, name, text, where, problem):
+    path = tmp_path / name
+    path.write_text(text)
+    with pytest.raises(CloudFormatError) as caught:
+        read_cloud(path)
+    message = str(caught.value)
+    assert message.startswith(f"{path}{where}: "), message
+    assert problem in message
+
+
+def test_a_valid_ascii_pcd_and_ply_read_as_written(tmp_path):
+    (tmp_path / "a.pcd").write_text(ASCII_PCD + "1 2 3\n4 5 6\n")
+    (tmp_path / "a.ply").write_text(ASCII_PLY + "1 2 3\n\n4 5 6\n")
+    for name in ("a.pcd", "a.ply"):
+        assert read_cloud(tmp_path / name).points.tolist() == [[1, 2, 3], [4, 5, 6]]
+
+
+@settings(
+    max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    n=st.integers(1, 40),
+    cut=st.floats(0, 1, exclude_max=True),
+    kind=st.sampled_from(["pcd", "ply"]),
+    with_normals=st.booleans(),
+)
+def test_a_truncated_binary_cloud_is_refused_never_half_read(tmp_path, n, cut, kind, with_normals):
+    """Cut a valid binary file anywhere: reading it raises, it never returns fewer points."""
+    rng = np.random.default_rng(n)
+    points = rng.random((n, 3))
+    normals = rng.normal(size=(n, 3)) if with_normals else None
+    path = tmp_path / f"c.{kind}"
+    (write_pcd if kind == "pcd" else write_ply)(path, points, normals=normals)
+    assert len(read_cloud(path)) == n
+    raw = path.read_bytes()
+    path.write_bytes(raw[: int(cut * len(raw))])
+    with pytest.raises(CloudFormatError, match=str(path)):
+        read_cloud(path)

@@ -167,6 +167,25 @@ def test_cli_train_then_see(tmp_path) -> None:
     res = runner.invoke(app, ["see", str(tmp_path / "whole.ply"), "--model", model, "--kb", kb])
     assert res.exit_code == 0, res.output
     assert "surface normals: the file's own" in res.output
+    # Bad input: a clear one-line error, exit 2, and nothing written to the KB.
+    with KnowledgeBase(kb) as store:
+        before = len(store.transactions())
+    broken = tmp_path / "broken.ply"
+    header, end, _ = (tmp_path / "whole.ply").read_bytes().partition(b"end_header\n")
+    broken.write_bytes(header + end)  # the vertices are cut off
+    res = runner.invoke(app, ["see", str(broken), "--model", model, "--kb", kb])
+    assert res.exit_code == 2
+    problem = f"the binary data ends after 0 of the {len(whole.points)} vertices"
+    assert f"{broken}: {problem}" in res.output
+    mug = str(tmp_path / "mug.pcd")
+    res = runner.invoke(app, ["see", mug, "--model", str(tmp_path), "--kb", kb])
+    assert res.exit_code == 2 and "holds no saved part segmenter" in res.output
+    other = f"sqlite:///{tmp_path / 'other.db'}"
+    res = runner.invoke(app, ["see", mug, "--model", model, "--kb", other])
+    assert res.exit_code == 2 and "no framework 'see:aabl'" in res.output
+    assert "seewhy see-train" in res.output and "Traceback" not in res.output
+    with KnowledgeBase(kb) as store:
+        assert len(store.transactions()) == before
 
 
 def test_expert_argument_recognises_a_mug_without_handle_and_retracts(tmp_path) -> None:

@@ -106,3 +106,9 @@ def test_demo_runs_twice_on_the_same_kb(kb_url, tmp_path):
     assert (tmp_path / "out" / "see-aabl.dot").exists()
     assert f"seewhy ui --kb {store.url}" in text
     assert store.facts("demo-mug")
+
+
+def test_a_kb_that_cannot_be_opened_is_one_line_and_exit_2(tmp_path):
+    res = kb_cmd(f"sqlite:///{tmp_path / 'no' / 'such' / 'kb.db'}", "list")
+    assert res.exit_code == 2
+    assert "error: cannot open the KB sqlite:///" in res.output and "Traceback" not in res.output

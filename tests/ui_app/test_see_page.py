@@ -172,6 +172,21 @@ def test_a_malformed_cloud_is_an_error_naming_the_file(
     assert len(app_kb.facts()) == before
 
 
+def test_a_malformed_upload_is_named_by_its_own_file_name_and_line(
+    open_page, app_kb: KnowledgeBase, model: Path
+) -> None:
+    header = "ply\nformat ascii 1.0\nelement vertex 2\n"
+    header += "".join(f"property float {c}\n" for c in "xyz") + "end_header\n"
+    at = open_page("see")
+    at.text_input(key="see_model").set_value(str(model))
+    at.radio(key="see_origin").set_value("Upload").run()
+    at.file_uploader(key="see_upload").upload("scan_3.ply", (header + "1 2 3\n4 5\n").encode())
+    at.button(key="see_run").click().run()
+    assert not at.exception, at.exception
+    assert texts(at.error) == "Cannot read the cloud `scan_3.ply:9`: expected 3 numbers, found 2"
+    assert not at.success and app_kb.facts() == []
+
+
 def test_recognised_before_lists_an_earlier_object_with_its_parts(
     open_page, app_kb: KnowledgeBase, trained: Trained, model: Path
 ) -> None:

@@ -21,6 +21,7 @@ import streamlit as st
 
 from kb.errors import KBError, NotFoundError
 from perception.io import read_cloud
+from perception.io_checks import CloudFormatError
 from perception.recognise import FRAMEWORK, Recogniser, Seen
 from perception.render import recognised, render_segmentations
 from ui.app import session
@@ -89,11 +90,12 @@ def load_recogniser(model: str) -> Recogniser | None:
 def _read(path: Path, name: str) -> Cloud | None:
     try:
         read = read_cloud(path)
-    except Exception as exc:  # noqa: BLE001 - the parsers raise many kinds; show, never crash
-        st.error(
-            f"Cannot read the cloud `{name}`: {type(exc).__name__}: {exc}",
-            icon=":material/broken_image:",
-        )
+    except CloudFormatError as exc:  # named by the file the expert gave, not a temporary copy
+        where = f"{name}:{exc.line}" if exc.line else name
+        st.error(f"Cannot read the cloud `{where}`: {exc.problem}", icon=":material/broken_image:")
+        return None
+    except OSError as exc:
+        st.error(f"Cannot read the cloud `{name}`: {exc}", icon=":material/broken_image:")
         return None
     if len(read.points) < MIN_POINTS:
         st.error(
