@@ -22,6 +22,7 @@ import statistics
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from queue import Empty
 from typing import Any
 
 from learners.aabl import AABL
@@ -111,7 +112,15 @@ def _rss_mb() -> float:
 
 
 def _method_child(method: str, task: Task, runs: int, queue: Any) -> None:
-    """Run the first ``runs`` runs of ``method`` and put the raw results on ``queue``."""
+    """Run the first ``runs`` runs of ``method`` and put the raw results on ``queue``
+    (or, if the method raises, ``("failed", method, why)``)."""
+    try:
+        _run_method(method, task, runs, queue)
+    except Exception as exc:  # noqa: BLE001 - reported to the parent, which raises it
+        queue.put(("failed", method, f"{type(exc).__name__}: {exc}"))
+
+
+def _run_method(method: str, task: Task, runs: int, queue: Any) -> None:
     start_rss = _rss_mb()
     successes, seconds, stored = [], 0.0, []
     for run in range(runs):
@@ -126,6 +135,24 @@ def _method_child(method: str, task: Task, runs: int, queue: Any) -> None:
         queue.put(("tick", method, 1))
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     queue.put(("done", method, (successes, seconds, stored, max(0.0, peak - start_rss))))
+
+
+class MethodError(RuntimeError):
+    """A method raised, or its process died, while it was being evaluated."""
+
+
+def _next_message(queue: Any, child: Any, method: str) -> tuple[str, str, Any]:
+    """The child's next message; a child that died without one is an error, not a hang."""
+    while True:
+        try:
+            return queue.get(timeout=1.0)
+        except Empty:
+            if child.is_alive():
+                continue
+            try:  # it may have put its last message just before it exited
+                return queue.get(timeout=1.0)
+            except Empty:
+                raise MethodError(f"{method} died with exit code {child.exitcode}") from None
 
 
 def summarise(successes: list[list[int]]) -> dict[str, Any]:
@@ -227,12 +254,14 @@ def evaluate(
         child = ctx.Process(target=_method_child, args=(method, task, runs, queue))
         child.start()
         while True:
-            kind, _, payload = queue.get()
-            if kind == "done":
+            kind, _, payload = _next_message(queue, child, method)
+            if kind != "tick":
                 break
             if on_tick is not None:
                 on_tick(method)
         child.join()
+        if kind == "failed":
+            raise MethodError(f"{method} failed: {payload}")
         successes, seconds, stored, peak = payload
         results[method] = {
             **summarise(successes),

@@ -73,14 +73,43 @@ class BanditPeer:
         self.policy.update(y, ctx, 1.0)
 
 
+class NominalPeer(RiverPeer):
+    """A river tree model (Hoeffding tree, adaptive random forest) with every feature
+    declared nominal.
+
+    The features of the scenarios and data sets are nominal (string values).  river
+    0.27 hands these models, unless they declare ``nominal_attributes``, to its
+    numeric-only native backend, which raises on a string; declared, they keep
+    river's Python trees, which split a nominal feature multi-way as earlier
+    releases did on their own.  ``build(names)`` makes the model once the first
+    instance has shown the feature names.
+    """
+
+    def __init__(self, build: Callable[[list[str]], object]) -> None:
+        super().__init__(None)
+        self.build = build
+
+    def learn_one(self, x: Instance, y: str) -> None:
+        if self.model is None:
+            self.model = self.build(sorted(x))
+        super().learn_one(x, y)
+
+    def predict_one(self, x: Instance) -> str | None:
+        return None if self.model is None else super().predict_one(x)
+
+
 def _pipe(model) -> RiverPeer:
     return RiverPeer(preprocessing.OneHotEncoder() | model)
 
 
 PEERS: dict[str, Callable[[int], object]] = {
-    "ht": lambda seed: RiverPeer(tree.HoeffdingTreeClassifier()),
+    "ht": lambda seed: NominalPeer(
+        lambda names: tree.HoeffdingTreeClassifier(nominal_attributes=names)
+    ),
     "hat": lambda seed: RiverPeer(tree.HoeffdingAdaptiveTreeClassifier(seed=seed)),
-    "arf": lambda seed: RiverPeer(forest.ARFClassifier(seed=seed)),
+    "arf": lambda seed: NominalPeer(
+        lambda names: forest.ARFClassifier(seed=seed, nominal_attributes=names)
+    ),
     "nb": lambda seed: _pipe(naive_bayes.MultinomialNB()),
     "bnb": lambda seed: _pipe(naive_bayes.BernoulliNB()),
     "knn": lambda seed: _pipe(neighbors.KNNClassifier()),

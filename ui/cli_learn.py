@@ -19,7 +19,7 @@ from kb.store import KnowledgeBase
 from learners.aabl import AABL
 from learners.abl import ABL
 from learners.datasets import DATASETS
-from learners.evaluate import METHODS, Task, evaluate, run_once
+from learners.evaluate import METHODS, MethodError, Task, evaluate, run_once
 from learners.explain import explain_prediction
 from learners.multi_success import RewardABL
 from learners.persistence import META
@@ -87,6 +87,9 @@ def learn(
                 )
             except ValueError as exc:
                 raise BadInput(str(exc)) from None
+            except MethodError as exc:
+                typer.echo(f"seewhy learn: error: {exc}", err=True)
+                raise typer.Exit(1) from None
     out.print(results_table(result))
     if result["ceilings"]:
         out.print(breakdown_table(result))
