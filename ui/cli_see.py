@@ -38,10 +38,18 @@ def train(
     seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
 ) -> None:
     """Teach the recogniser synthetic views and save it (model dir + KB)."""
-    rec = Recogniser()
-    for view in generate_dataset(categories.split(","), per_category, views, seed):
-        rec.teach_view(view)
-    with KnowledgeBase(kb) as store:
+    chosen = [c.strip() for c in categories.split(",") if c.strip()]
+    unknown = [c for c in chosen if c not in CATEGORIES]
+    if unknown or not chosen:
+        known = ", ".join(CATEGORIES)
+        raise typer.BadParameter(
+            f"unknown categories {unknown}; known: {known}", param_hint="--categories"
+        )
+    # The KB is opened first: one that cannot be opened fails before the teaching.
+    with user_errors(), KnowledgeBase(kb) as store:
+        rec = Recogniser()
+        for view in generate_dataset(chosen, per_category, views, seed):
+            rec.teach_view(view)
         rec.save(model, store)
     out.print(f"taught {len(rec.segmenter.labels)} parts; saved to {model}")
 

@@ -188,6 +188,16 @@ def test_cli_train_then_see(tmp_path) -> None:
         assert len(store.transactions()) == before
 
 
+def test_see_train_refuses_unknown_categories_and_an_unopenable_kb(tmp_path) -> None:
+    runner = CliRunner()
+    kb, model = f"sqlite:///{tmp_path / 'kb.db'}", str(tmp_path / "model")
+    res = runner.invoke(app, ["see-train", "--model", model, "--kb", kb, "--categories", "mug,ufo"])
+    assert res.exit_code == 2 and "unknown categories ['ufo']" in res.output
+    res = runner.invoke(app, ["see-train", "--model", model, "--kb", "bogus://x"])
+    assert res.exit_code == 2 and "cannot open the KB bogus://x" in res.output
+    assert not (tmp_path / "model").exists()
+
+
 def test_expert_argument_recognises_a_mug_without_handle_and_retracts(tmp_path) -> None:
     """§6.1: an expert's "some mugs have no handle" fixes a body-only mug; the
     explanation cites it and its author; retracting it restores the old answer."""
