@@ -40,12 +40,13 @@ def learn(
     methods: Annotated[str, typer.Option(help=f"Comma-separated: {','.join(METHODS)}.")] = (
         "abl,aabl,ht,hat,arf,nb,knn,bandit"
     ),
-    runs: Annotated[int, typer.Option(help="Independent runs.")] = 10,
+    runs: Annotated[int, typer.Option(min=1, help="Independent runs.")] = 10,
     abl_runs: Annotated[
-        int | None, typer.Option(help="Run ABL (exponential) on only the first N runs.")
+        int | None, typer.Option(min=1, help="Run ABL (exponential) on only the first N runs.")
     ] = None,
     attempts: Annotated[
-        int | None, typer.Option(help="Attempts per run (default 200; data sets: thesis count).")
+        int | None,
+        typer.Option(min=1, help="Attempts per run (default 200; data sets: thesis count)."),
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the streams.")] = 0,
     table: Annotated[
@@ -159,7 +160,7 @@ def train(
     framework: Annotated[str, typer.Option("--framework", "-F", help="Learner framework.")],
     method: Annotated[str, typer.Option(help="abl or aabl.")] = "aabl",
     scenario: Annotated[str, typer.Option(help="1, 2, 3 or locations:N.")] = "1",
-    attempts: Annotated[int, typer.Option(help="Attempts to learn from.")] = 200,
+    attempts: Annotated[int, typer.Option(min=1, help="Attempts to learn from.")] = 200,
     seed: Annotated[int, typer.Option(help="Seed.")] = 0,
     kb: KbUrl = None,
 ) -> None:

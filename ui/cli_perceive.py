@@ -28,8 +28,8 @@ perceive_app = typer.Typer(no_args_is_help=True, help="Perception: evaluation of
 @data_app.command("synth")
 def synth(
     out_dir: Annotated[Path, typer.Option("--out", help="Output directory.")],
-    per_category: Annotated[int, typer.Option(help="Object instances per category.")] = 10,
-    views: Annotated[int, typer.Option(help="Views per instance.")] = 3,
+    per_category: Annotated[int, typer.Option(min=1, help="Object instances per category.")] = 10,
+    views: Annotated[int, typer.Option(min=1, help="Views per instance.")] = 3,
     seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
     fmt: Annotated[str, typer.Option("--format", help="pcd or ply.")] = "pcd",
     complete: Annotated[
@@ -63,15 +63,19 @@ def synth(
 def evaluate(
     json_file: Annotated[Path | None, typer.Option("--json", help="Write results here.")] = None,
     plots: Annotated[Path | None, typer.Option(help="Directory for the PNGs.")] = None,
-    folds: Annotated[int, typer.Option(help="Cross-validation folds.")] = 10,
-    experiments: Annotated[int, typer.Option(help="Open-ended experiments.")] = 10,
-    per_category: Annotated[int, typer.Option(help="Open-ended instances per category.")] = 6,
-    views: Annotated[int, typer.Option(help="Open-ended views per instance.")] = 8,
-    offline_per_category: Annotated[int, typer.Option(help="Offline instances per category.")] = 11,
-    dictionary_size: Annotated[int, typer.Option(help="Visual words.")] = 90,
+    folds: Annotated[int, typer.Option(min=2, help="Cross-validation folds.")] = 10,
+    experiments: Annotated[int, typer.Option(min=1, help="Open-ended experiments.")] = 10,
+    per_category: Annotated[
+        int, typer.Option(min=1, help="Open-ended instances per category.")
+    ] = 6,
+    views: Annotated[int, typer.Option(min=1, help="Open-ended views per instance.")] = 8,
+    offline_per_category: Annotated[
+        int, typer.Option(min=2, help="Offline instances per category.")
+    ] = 11,
+    dictionary_size: Annotated[int, typer.Option(min=1, help="Visual words.")] = 90,
     seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
     permutations: Annotated[
-        int, typer.Option(help="Teaching orders of the offline CV, averaged (§4.4.2: 10).")
+        int, typer.Option(min=1, help="Teaching orders of the offline CV, averaged (§4.4.2: 10).")
     ] = 10,
 ) -> None:
     """Offline 10-fold CV, simulated-teacher experiments and latency (thesis §4.4)."""

@@ -33,8 +33,8 @@ def train(
     categories: Annotated[str, typer.Option(help="Comma-separated categories.")] = ",".join(
         CATEGORIES
     ),
-    per_category: Annotated[int, typer.Option(help="Instances per category.")] = 4,
-    views: Annotated[int, typer.Option(help="Views per instance.")] = 2,
+    per_category: Annotated[int, typer.Option(min=1, help="Instances per category.")] = 4,
+    views: Annotated[int, typer.Option(min=1, help="Views per instance.")] = 2,
     seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
 ) -> None:
     """Teach the recogniser synthetic views and save it (model dir + KB)."""
