@@ -52,6 +52,14 @@ def user_errors() -> Iterator[None]:
         raise typer.Exit(2) from None
 
 
+def require_directory(path: Path | None, option: str) -> None:
+    """Refuse an output ``path`` whose directory does not exist, before any work is done."""
+    if path is not None and not path.parent.is_dir():
+        raise typer.BadParameter(
+            f"no directory {path.parent} to write {path.name} in", param_hint=option
+        )
+
+
 def open_kb(url: str | None) -> KnowledgeBase:
     return KnowledgeBase(url)
 

@@ -24,6 +24,7 @@ from learners.explain import explain_prediction
 from learners.multi_success import RewardABL
 from learners.persistence import META
 from learners.plots import learning_curves
+from ui.cli_kb import require_directory
 from ui.iccma import BadInput, bad_input
 
 out = Console()
@@ -59,6 +60,8 @@ def learn(
     plot: Annotated[Path | None, typer.Option(help="Write the learning curves (PNG).")] = None,
 ) -> None:
     """Evaluate learners online on a thesis scenario or data set (thesis §2.5)."""
+    require_directory(json_file, "--json")
+    require_directory(plot, "--plot")
     with bad_input("seewhy learn"):
         names = [m.strip() for m in methods.split(",") if m.strip()]
         default = DATASETS[scenario][1] if scenario in DATASETS else 200

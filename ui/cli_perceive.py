@@ -18,7 +18,7 @@ from rich.table import Table
 from perception.evaluate import EvalPlan, full_evaluation
 from perception.io import write_pcd, write_ply
 from perception.synthetic import CATEGORIES, CLOUDS
-from ui.cli_kb import user_errors
+from ui.cli_kb import require_directory, user_errors
 
 out = Console()
 data_app = typer.Typer(no_args_is_help=True, help="Synthetic data.")
@@ -79,8 +79,7 @@ def evaluate(
     ] = 10,
 ) -> None:
     """Offline 10-fold CV, simulated-teacher experiments and latency (thesis §4.4)."""
-    if json_file is not None and not json_file.parent.is_dir():
-        raise typer.BadParameter(f"no directory {json_file.parent} to write {json_file.name} in")
+    require_directory(json_file, "--json")
     plan = EvalPlan(
         offline_per_category,
         3,

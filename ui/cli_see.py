@@ -20,7 +20,7 @@ from perception.io import read_cloud
 from perception.recognise import Recogniser
 from perception.render import recognised, render_segmentations
 from perception.synthetic import CATEGORIES, generate_dataset
-from ui.cli_kb import user_errors
+from ui.cli_kb import require_directory, user_errors
 from ui.cli_learn import KbUrl
 
 out = Console()
@@ -64,6 +64,7 @@ def see(
     ] = None,
 ) -> None:
     """Segment parts, record them in the KB, recognise the category and explain it."""
+    require_directory(png, "--png")
     with user_errors():
         read = read_cloud(cloud)
         with KnowledgeBase(kb) as store:

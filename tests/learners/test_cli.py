@@ -62,3 +62,11 @@ def test_learner_train_and_why(kb_url):
         text = runner.invoke(app, ["learner", "why", "-F", fw, "--instance", instance,
                                    "--kb", kb_url])  # fmt: skip
         assert f"predicts {data['prediction']}" in text.output
+
+
+def test_learn_refuses_an_output_in_a_missing_directory_before_running(tmp_path):
+    res = CliRunner().invoke(
+        app, ["learn", "--runs", "1", "--plot", str(tmp_path / "no" / "s1.png")]
+    )
+    assert res.exit_code == 2
+    assert "no directory" in res.output and "Traceback" not in res.output
