@@ -8,10 +8,14 @@ KB     ?= sqlite:///seewhy.db
 
 .PHONY: setup demo test lint bench clean
 
-$(STAMP): pyproject.toml scripts/debian-deps.sh
+# constraints.txt holds the versions the suite last passed with; a registry that lacks one of
+# them gets the newest release instead, with a warning, rather than no setup at all.
+$(STAMP): pyproject.toml constraints.txt scripts/debian-deps.sh
 	bash scripts/debian-deps.sh libusb-1.0-0 libgomp1
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install -q -e '.[test,postgres,bench]'
+	$(BIN)/pip install -q -c constraints.txt -e '.[test,postgres,bench]' \
+	  || { echo "warning: the tested versions (constraints.txt) are not all available; installing the newest" >&2; \
+	       $(BIN)/pip install -q -e '.[test,postgres,bench]'; }
 	touch $(STAMP)
 
 setup: $(STAMP)
