@@ -178,11 +178,10 @@ def _pcd_layout(header: PcdHeader) -> tuple[list[str], list[np.dtype], list[int]
 
 
 def _pcd_ascii(header: PcdHeader, raw: bytes, counts: list[int], n: int) -> np.ndarray:
-    """The ascii data as a (POINTS, Σ COUNT) table, after :func:`check_number_lines`."""
+    """The ascii data as a (POINTS, Σ COUNT) table, checked by :func:`check_number_lines`."""
     lines = raw[header.offset :].split(b"\n")
     width = sum(counts)
-    check_number_lines(header.path, lines, header.length + 1, width, count=n, noun="points")
-    rows = [tokens for tokens in (line.split() for line in lines) if tokens][:n]
+    rows = check_number_lines(header.path, lines, header.length + 1, width, count=n, noun="points")
     return np.array(rows, dtype=np.float64).reshape(n, width)
 
 
@@ -288,8 +287,10 @@ def _read_open3d(path: Path, suffix: str) -> Cloud:
     """PLY or XYZ through Open3D, after :mod:`perception.io_checks` has checked the file."""
     import open3d as o3d
 
-    declared = check_ply(path) if suffix == ".ply" else None
-    if declared is None:
+    declared = None
+    if suffix == ".ply":
+        declared = check_ply(path)
+    else:
         check_xyz(path)
     pcd = o3d.io.read_point_cloud(str(path))
     pts = np.asarray(pcd.points, dtype=np.float64)

@@ -20,9 +20,13 @@ class CloudFormatError(ValueError):
     """A point-cloud file that is not what its format says: ``path[:line]: problem``."""
 
     def __init__(self, path: str | Path, problem: str, line: int | None = None) -> None:
-        where = f"{path}:{line}" if line else str(path)
-        super().__init__(f"{where}: {problem}")
         self.path, self.line, self.problem = Path(path), line, problem
+        super().__init__(f"{self.located(str(path))}: {problem}")
+
+    def located(self, name: str) -> str:
+        """``name:line``, or ``name`` when the problem has no line (``name`` may be
+        the file's name as a user knows it, not the path that was read)."""
+        return f"{name}:{self.line}" if self.line else name
 
 
 _PLY_TYPES = {
@@ -31,7 +35,7 @@ _PLY_TYPES = {
     "int": "i4", "int32": "i4", "uint": "u4", "uint32": "u4",
     "float": "f4", "float32": "f4", "double": "f8", "float64": "f8",
 }  # fmt: skip
-_PLY_FORMATS = {"ascii": "", "binary_little_endian": "<", "binary_big_endian": ">"}
+_PLY_FORMATS = ("ascii", "binary_little_endian", "binary_big_endian")
 
 
 @dataclass
@@ -118,24 +122,27 @@ def check_ply(path: Path) -> int:
     :func:`check_count`).
     """
     raw = path.read_bytes()
-    fmt, elements, offset, header_lines = ply_header(path, raw)
+    fmt, elements, offset, length = ply_header(path, raw)
     vertex = next((e for e in elements if e.name == "vertex"), None)
     if vertex is None:
-        raise CloudFormatError(path, "no 'element vertex' in the header", header_lines)
+        raise CloudFormatError(path, "no 'element vertex' in the header", length)
     missing = [c for c in "xyz" if c not in vertex.properties]
     if missing:
         raise CloudFormatError(path, f"the vertices lack {', '.join(missing)}", vertex.line)
     before = elements[: elements.index(vertex)]
     if fmt == "ascii":
-        first = header_lines + 1 + sum(e.count for e in before)
-        body = raw[offset:].split(b"\n")[first - header_lines - 1 :]
-        check_number_lines(path, body, first, len(vertex.properties), count=vertex.count)
+        skip = sum(e.count for e in before)  # one line per record
+        body = raw[offset:].split(b"\n")[skip:]
+        check_number_lines(
+            path, body, length + 1 + skip, len(vertex.properties), count=vertex.count
+        )
         return vertex.count
-    sizes = [e.record_size() for e in before + [vertex]]
-    if None in sizes:
+    sizes = [e.record_size() for e in before]
+    size = vertex.record_size()
+    if size is None or None in sizes:
         return vertex.count
-    start = offset + sum(e.count * size for e, size in zip(before, sizes, strict=False))
-    held = max(0, len(raw) - start) // sizes[-1]
+    start = offset + sum(e.count * n for e, n in zip(before, sizes, strict=True))
+    held = max(0, len(raw) - start) // size
     if held < vertex.count:
         problem = f"the binary data ends after {held} of the {vertex.count} vertices"
         raise CloudFormatError(path, problem)
@@ -159,13 +166,13 @@ def check_number_lines(
     count: int | None = None,
     exact: bool = True,
     noun: str = "vertices",
-) -> None:
+) -> list[list[str]]:
     """The first ``count`` (or all) non-blank ``lines``, numbered from ``first``, hold
-    ``width`` numbers each (at least ``width`` unless ``exact``)."""
-    seen = 0
+    ``width`` numbers each (at least ``width`` unless ``exact``); returns their tokens."""
+    rows: list[list[str]] = []
     for number, chunk in enumerate(lines, start=first):
-        if count is not None and seen == count:
-            return
+        if count is not None and len(rows) == count:
+            return rows
         try:
             tokens = chunk.decode("ascii").split()
         except UnicodeDecodeError:
@@ -181,10 +188,11 @@ def check_number_lines(
                 float(token)
             except ValueError:
                 raise CloudFormatError(path, f"{token!r} is not a number", number) from None
-        seen += 1
-    if count is not None and seen < count:
-        problem = f"the data ends after {seen} of the {count} {noun}"
+        rows.append(tokens)
+    if count is not None and len(rows) < count:
+        problem = f"the data ends after {len(rows)} of the {count} {noun}"
         raise CloudFormatError(path, problem, first + len(lines) - 1)
+    return rows
 
 
 def check_count(path: Path, read: int, declared: int) -> None:

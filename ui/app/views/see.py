@@ -91,8 +91,10 @@ def _read(path: Path, name: str) -> Cloud | None:
     try:
         read = read_cloud(path)
     except CloudFormatError as exc:  # named by the file the expert gave, not a temporary copy
-        where = f"{name}:{exc.line}" if exc.line else name
-        st.error(f"Cannot read the cloud `{where}`: {exc.problem}", icon=":material/broken_image:")
+        st.error(
+            f"Cannot read the cloud `{exc.located(name)}`: {exc.problem}",
+            icon=":material/broken_image:",
+        )
         return None
     except OSError as exc:
         st.error(f"Cannot read the cloud `{name}`: {exc}", icon=":material/broken_image:")
