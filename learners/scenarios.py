@@ -134,7 +134,10 @@ def scenario(name: str, table: str = "joint") -> Scenario:
     if name in SCENARIOS:
         return replace(SCENARIOS[name], table_kind=table)
     if name.startswith("locations:"):
-        n = int(name.split(":", 1)[1])
+        count = name.split(":", 1)[1]
+        if not count.isdigit():
+            raise ValueError(f"locations:N needs a whole number N, not {count!r}")
+        n = int(count)
         if n < 5:
             raise ValueError("locations:N needs N ≥ 5 (location 5 is the relevant one)")
         return Scenario(f"{n} locations", n, (5,), table)

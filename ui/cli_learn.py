@@ -64,6 +64,9 @@ def learn(
     require_directory(plot, "--plot")
     with bad_input("seewhy learn"):
         names = [m.strip() for m in methods.split(",") if m.strip()]
+        unknown = [m for m in names if m not in METHODS]
+        if unknown or not names:
+            raise BadInput(f"unknown methods {unknown or [methods]}; known: {', '.join(METHODS)}")
         default = DATASETS[scenario][1] if scenario in DATASETS else 200
         if successes not in ("single", "multi"):
             raise BadInput(f"--successes must be single or multi, not {successes!r}")
@@ -71,7 +74,8 @@ def learn(
         try:
             task.stream(0)
         except ValueError as exc:
-            raise BadInput(str(exc)) from None
+            known = f"; data sets: {' '.join(DATASETS)}" if "unknown scenario" in str(exc) else ""
+            raise BadInput(f"{exc}{known}") from None
         columns = (
             TextColumn("{task.description}"),
             BarColumn(),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from typer.testing import CliRunner
 
 from ui.cli import app
@@ -70,3 +71,18 @@ def test_learn_refuses_an_output_in_a_missing_directory_before_running(tmp_path)
     )
     assert res.exit_code == 2
     assert "no directory" in res.output and "Traceback" not in res.output
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--methods", "aabl,foo"], "unknown methods ['foo']; known: abl, aabl"),
+        (["--methods", ","], "unknown methods"),
+        (["--scenario", "locations:x"], "locations:N needs a whole number N, not 'x'"),
+        (["--scenario", "9"], "known: 1 2 3 locations:N; data sets: spect mushroom"),
+    ],
+)
+def test_learn_names_a_bad_method_or_scenario_in_one_line(args, message):
+    res = CliRunner().invoke(app, ["learn", "--runs", "1", *args])
+    assert res.exit_code == 2
+    assert message in res.output and "Traceback" not in res.output
