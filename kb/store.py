@@ -773,6 +773,11 @@ class KnowledgeBase:
         except (ArgumentError, NoSuchModuleError, OperationalError) as exc:
             reason = getattr(exc, "orig", None) or exc
             raise UnavailableError(f"cannot open the KB {shown_url(self.url)}: {reason}") from exc
+        except ModuleNotFoundError as exc:
+            raise UnavailableError(
+                f"cannot open the KB {shown_url(self.url)}: its database driver {exc.name!r} is"
+                " not installed (seewhy's setup installs the sqlite and postgresql ones)"
+            ) from exc
 
     def _migrate(self) -> None:
         with write_connection(self.engine) as conn:

@@ -176,7 +176,10 @@ def train(
         if method not in LEARNERS:
             raise BadInput("method must be abl or aabl")
         task = Task(scenario, 1, attempts, seed)
-        stream = task.stream(0)
+        try:
+            stream = task.stream(0)
+        except ValueError as exc:
+            raise BadInput(str(exc)) from None
         learner = LEARNERS[method](seed=seed)
         hits = run_once(learner, stream, task.behaviours(stream))
         with KnowledgeBase(kb) as store:

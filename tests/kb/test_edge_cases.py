@@ -92,6 +92,7 @@ def test_unusable_names_are_refused(kb, name):
         ("sqlite:////no/such/dir/kb.db", "sqlite:////no/such/dir/kb.db", "unable to open"),
         ("postgresql://bob:secret@127.0.0.1:1/db", "postgresql://bob:***@127.0.0.1:1/db", "1"),
         ("not a url", "not a url", "Could not parse"),
+        ("mysql://x/y", "mysql://x/y", "database driver 'MySQLdb' is not installed"),
     ],
 )
 def test_a_kb_that_cannot_be_opened_is_named_without_its_password(url, shown, reason):

@@ -86,3 +86,11 @@ def test_learn_names_a_bad_method_or_scenario_in_one_line(args, message):
     res = CliRunner().invoke(app, ["learn", "--runs", "1", *args])
     assert res.exit_code == 2
     assert message in res.output and "Traceback" not in res.output
+
+
+def test_learner_train_names_an_unknown_scenario(kb_url):
+    res = CliRunner().invoke(
+        app, ["learner", "train", "-F", "l", "--scenario", "9", "--kb", kb_url]
+    )
+    assert res.exit_code == 2
+    assert "unknown scenario '9'" in res.output and "Traceback" not in res.output
