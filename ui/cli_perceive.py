@@ -46,6 +46,8 @@ def synth(
     per-point ``label`` field (part index) and DIR/parts.json (part names)."""
     if fmt not in ("pcd", "ply"):
         raise typer.BadParameter("--format must be pcd or ply")
+    if out_dir.exists() and not out_dir.is_dir():
+        raise typer.BadParameter(f"{out_dir} is a file, not a directory", param_hint="--out")
     write = write_pcd if fmt == "pcd" else write_ply
     parts: dict[str, list[str]] = {}
     with user_errors():

@@ -52,6 +52,15 @@ def test_data_synth_complete_writes_whole_models(tmp_path):
     np.testing.assert_allclose(np.linalg.norm(cloud.normals, axis=1), 1.0, atol=1e-6)
 
 
+def test_data_synth_refuses_a_file_as_its_output_directory(tmp_path):
+    target = tmp_path / "taken"
+    target.write_text("keep me\n")
+    res = runner.invoke(app, ["data", "synth", "--out", str(target), "--per-category", "1"])
+    assert res.exit_code == 2
+    assert "is a file, not a directory" in res.output and "Traceback" not in res.output
+    assert target.read_text() == "keep me\n"
+
+
 def test_perceive_eval_json_tiny(tmp_path, monkeypatch):
     import perception.evaluate as ev
 
