@@ -57,7 +57,8 @@ def test_data_synth_refuses_a_file_as_its_output_directory(tmp_path):
     target.write_text("keep me\n")
     res = runner.invoke(app, ["data", "synth", "--out", str(target), "--per-category", "1"])
     assert res.exit_code == 2
-    assert "is a file, not a directory" in res.output and "Traceback" not in res.output
+    text = " ".join(res.output.replace("│", " ").split())
+    assert "is a file, not a directory" in text and "Traceback" not in text
     assert target.read_text() == "keep me\n"
 
 
