@@ -40,7 +40,16 @@ estimated`` drops them, so that every method estimates them by PCA as on camera
 views (the protocol of the runs before stop 16).
 
 Output JSON: ``{"complete": {method: accuracy}, "occluded": {method: accuracy},
-"per_fold": [...], "protocol": {...}, "seconds": ...}`` (means over folds).
+"std": ..., "confusions": {set: {method: {"true → predicted": count}}},
+"by_visibility": {group: {"n": clouds, method: accuracy}}, "per_fold": [...],
+"protocol": {...}, "seconds": ...}`` (accuracies are means over folds). Each fold
+lists its clouds with every method's prediction and, for the cut ones, the share
+of each part's points the cut kept. ``by_visibility`` splits the cut clouds into
+those that kept at least ``CUT_AWAY`` of every part's points and those that lost
+a part (accuracy over the clouds of all folds): the thesis's argument for parts
+is that "a handle like a mug" still shows when the rest is hidden (§6.5.3).
+``--plots DIR`` draws the confusion matrices of the cut clouds
+(``DIR/occlusion_confusion.png``).
 
     python bench/occlusion.py --json bench/occlusion.json [--folds 10 --per-category 6]
 """
@@ -63,7 +72,7 @@ _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from perception.bow import build_dictionary  # noqa: E402
-from perception.evaluate import describe  # noqa: E402
+from perception.evaluate import describe, draw_confusion  # noqa: E402
 from perception.features import DescriptorConfig  # noqa: E402
 from perception.keypoints import view_extent  # noqa: E402
 from perception.local_hdp import LocalHDP  # noqa: E402
@@ -75,6 +84,8 @@ from perception.synthetic import CATEGORIES, CLOUDS, View  # noqa: E402
 METHODS = ("parts_aabl", "parts_aabl_local", "local_hdp", "good_nn")
 LOCAL_SUPPORT = 0.25
 """Spin-image support (fraction of the extent) of the ``parts_aabl_local`` extension."""
+CUT_AWAY = 0.1
+"""A part is cut away when the cut keeps less than this share of its points."""
 
 
 def _recognisers(
@@ -102,6 +113,17 @@ def occluded(view: View, rng: np.random.Generator) -> View:
     normals = None if view.normals is None else (view.normals @ rotation)[keep]
     points = (view.points @ rotation)[keep]
     return dataclasses.replace(view, points=points, parts=view.parts[keep], normals=normals)
+
+
+def part_shares(view: View, cut: View) -> dict[str, float]:
+    """Share of each of ``view``'s parts' points that ``cut`` (its occluded copy) kept."""
+    before = np.bincount(view.parts, minlength=len(view.part_names))
+    after = np.bincount(cut.parts, minlength=len(view.part_names))
+    return {
+        name: round(float(after[i] / before[i]), 3)
+        for i, name in enumerate(view.part_names)
+        if before[i]
+    }
 
 
 console = Console(stderr=True)
@@ -143,22 +165,90 @@ def run_fold(
         hdp.teach(x, y)
         nn.teach(x, y)
     step()
-    out: dict[str, dict[str, float]] = {}
+    out: dict[str, dict] = {}
     for name, views in tests.items():
         d = describe(views, config)
-        xs, truth = d.features(dictionary), d.labels
-        hits: dict[str, list[bool]] = {m: [] for m in recognisers}
+        predicted: dict[str, list[str]] = {m: [] for m in recognisers}
         for v in views:
             for m, rec in recognisers.items():
-                hits[m].append(rec.see(v.points, normals=v.normals).category == v.category)
+                predicted[m].append(rec.see(v.points, normals=v.normals).category)
             step()
-        pairs = list(zip(xs, truth, strict=True))
-        out[name] = {m: float(np.mean(h)) for m, h in hits.items()} | {
-            "local_hdp": float(np.mean([hdp.ask(x)[0] == y for x, y in pairs])),
-            "good_nn": float(np.mean([nn.ask(x)[0] == y for x, y in pairs])),
-            "n": len(views),
+        predicted["local_hdp"] = [hdp.ask(x)[0] for x in d.features(dictionary)]
+        predicted["good_nn"] = [nn.ask(x)[0] for x in d.features(dictionary)]
+        out[name] = {
+            m: float(np.mean([p == v.category for p, v in zip(ps, views, strict=True)]))
+            for m, ps in predicted.items()
         }
+        out[name]["n"] = len(views)
+        out[name]["clouds"] = [
+            {
+                "category": v.category,
+                "instance": v.instance,
+                "view": v.view,
+                "predicted": {m: ps[i] for m, ps in predicted.items()},
+            }
+            for i, v in enumerate(views)
+        ]
     return out
+
+
+def confusions(per_fold: list[dict], key: str, methods: list[str]) -> dict[str, dict[str, int]]:
+    """Per method, the count of each ``true → predicted`` error over the folds' ``key`` clouds."""
+    clouds = [c for r in per_fold for c in r[key]["clouds"]]
+    out = {}
+    for m in methods:
+        errors = [
+            f"{c['category']} → {c['predicted'][m]}"
+            for c in clouds
+            if c["predicted"][m] != c["category"]
+        ]
+        pairs, counts = np.unique(errors, return_counts=True) if errors else ([], [])
+        order = sorted(zip(pairs, counts, strict=True), key=lambda pc: (-pc[1], pc[0]))
+        out[m] = {str(p): int(c) for p, c in order}
+    return out
+
+
+def by_visibility(per_fold: list[dict], methods: list[str]) -> dict[str, dict[str, float]]:
+    """Accuracy on the cut clouds that kept every part (≥ ``CUT_AWAY`` of its points)
+    and on those that lost one, over the clouds of all folds."""
+    clouds = [c for r in per_fold for c in r["occluded"]["clouds"]]
+    groups = {
+        "every part kept": [c for c in clouds if min(c["part_shares"].values()) >= CUT_AWAY],
+        "a part cut away": [c for c in clouds if min(c["part_shares"].values()) < CUT_AWAY],
+    }
+    return {
+        group: {"n": len(cs)}
+        | {
+            m: round(float(np.mean([c["predicted"][m] == c["category"] for c in cs])), 4)
+            for m in methods
+        }
+        for group, cs in groups.items()
+        if cs
+    }
+
+
+def plot_confusions(per_fold: list[dict], methods: list[str], categories: list[str], path: Path):
+    """One confusion matrix of the cut clouds per method, side by side (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    clouds = [c for r in per_fold for c in r["occluded"]["clouds"]]
+    answered = all(p is not None for c in clouds for p in c["predicted"].values())
+    extra = [] if answered else ["(no answer)"]
+    index = {c: i for i, c in enumerate(categories)} | {None: len(categories)}
+    fig, axes = plt.subplots(1, len(methods), figsize=(6 * len(methods), 5.6), squeeze=False)
+    for ax, m in zip(axes[0], methods, strict=True):
+        confusion = np.zeros((len(categories), len(categories) + len(extra)), dtype=int)
+        for c in clouds:
+            confusion[index[c["category"]], index[c["predicted"][m]]] += 1
+        accuracy = np.trace(confusion) / max(confusion.sum(), 1)
+        title = f"{m}, cut clouds (accuracy {accuracy:.3f})"
+        draw_confusion(ax, confusion, categories, title, extra)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def main() -> None:
@@ -200,6 +290,7 @@ def main() -> None:
         action="store_false",
         help="skip parts_aabl_local (an extension beyond the thesis)",
     )
+    ap.add_argument("--plots", help="directory for the confusion matrices (PNG)")
     a = ap.parse_args()
     start = time.perf_counter()
     categories = a.categories.split(",")
@@ -229,6 +320,8 @@ def main() -> None:
             tests = {"complete": test, "occluded": [occluded(v, rng) for v in test]}
             recognisers = _recognisers(unit, a.voxel, a.extension)
             r = run_fold(train, tests, recognisers, lambda: progress.advance(task), unit)
+            for cloud, v, cut in zip(r["occluded"]["clouds"], test, tests["occluded"], strict=True):
+                cloud["part_shares"] = part_shares(v, cut)
             r["seconds"] = round(time.perf_counter() - t0, 1)
             per_fold.append(r)
             methods = [m for m in METHODS if m in r["complete"]]
@@ -245,12 +338,19 @@ def main() -> None:
         key: {m: round(float(np.std([r[key][m] for r in per_fold])), 4) for m in methods}
         for key in ("complete", "occluded")
     }
+    summary["confusions"] = {key: confusions(per_fold, key, methods) for key in tests}
+    summary["by_visibility"] = by_visibility(per_fold, methods)
     summary["per_fold"] = per_fold
     summary["protocol"] = vars(a) | {"categories": len(categories), "views_total": len(views)}
     summary["seconds"] = round(time.perf_counter() - start, 1)
-    print(json.dumps({k: summary[k] for k in ("complete", "occluded", "std", "seconds")}, indent=1))
+    shown = ("complete", "occluded", "std", "by_visibility", "seconds")
+    print(json.dumps({k: summary[k] for k in shown}, indent=1))
     with open(a.json, "w") as fh:
         json.dump(summary, fh, indent=1)
+    if a.plots is not None:
+        plots = Path(a.plots)
+        plots.mkdir(parents=True, exist_ok=True)
+        plot_confusions(per_fold, methods, categories, plots / "occlusion_confusion.png")
 
 
 if __name__ == "__main__":

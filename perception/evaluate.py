@@ -8,7 +8,8 @@
 * :func:`open_ended` — repeated simulated-teacher experiments
   (:mod:`perception.teacher`) with one shared dictionary built from a disjoint
   set of views; the same category / view order for every method.
-* :func:`plot_confusion`, :func:`plot_open_ended` — the PNGs (Fig. 4.6 style).
+* :func:`plot_confusion`, :func:`plot_open_ended` — the PNGs (Fig. 4.6 style);
+  :func:`draw_confusion` draws one matrix on given axes.
 """
 
 from __future__ import annotations
@@ -179,26 +180,40 @@ def summarise(results: dict[str, list[ExperimentResult]]) -> dict[str, dict[str,
     }
 
 
+def draw_confusion(
+    ax, confusion: np.ndarray, categories: Sequence[str], title: str, answers: Sequence[str] = ()
+) -> None:
+    """A confusion matrix (rows true, columns predicted) with its counts, on ``ax``;
+    ``answers`` names extra columns beyond the categories (e.g. no answer)."""
+    ax.imshow(confusion, cmap="Blues")
+    columns = [*categories, *answers]
+    ax.set_xticks(range(len(columns)), columns, rotation=60, ha="right")
+    ax.set_yticks(range(len(categories)), categories)
+    dark = confusion.max() / 2
+    for (r, c), v in np.ndenumerate(confusion):
+        if v:
+            colour = "white" if v > dark else "black"
+            ax.text(c, r, str(v), ha="center", va="center", fontsize=7, color=colour)
+    ax.set_xlabel("predicted")
+    ax.set_ylabel("true")
+    ax.set_title(title, fontsize=9)
+
+
 def plot_confusion(result: OfflineResult, path: str) -> None:
+    """Local-HDP's offline confusion matrix, summed over the permutations (PNG)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 6))
-    ax.imshow(result.confusion, cmap="Blues")
-    ticks = range(len(result.categories))
-    ax.set_xticks(ticks, result.categories, rotation=60, ha="right")
-    ax.set_yticks(ticks, result.categories)
-    for (r, c), v in np.ndenumerate(result.confusion):
-        if v:
-            ax.text(c, r, str(v), ha="center", va="center", fontsize=7)
-    ax.set_xlabel("predicted")
-    ax.set_ylabel("true")
     perms = len(result.per_permutation["local_hdp"])
-    ax.set_title(
+    draw_confusion(
+        ax,
+        result.confusion,
+        result.categories,
         f"Local-HDP offline confusion, {perms} permutation(s) summed "
-        f"(mean accuracy {result.accuracy['local_hdp']:.3f})"
+        f"(mean accuracy {result.accuracy['local_hdp']:.3f})",
     )
     fig.tight_layout()
     fig.savefig(path, dpi=120)

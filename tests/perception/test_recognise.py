@@ -240,17 +240,29 @@ def test_occlusion_bench_with_the_model_scale_writes_every_method(
 ) -> None:
     """``bench/occlusion.py --scale model`` end to end on a tiny set: the issue's
     JSON keys (without the extension when it is skipped), accuracies in [0, 1],
-    every held-out cloud counted once per test set, and the protocol recorded."""
+    every held-out cloud counted once per test set, and the protocol recorded;
+    the error counts, the split by visible parts and the confusion PNG agree
+    with the per-cloud predictions."""
     out = tmp_path / "occ.json"
     bench = Path(__file__).resolve().parents[2] / "bench" / "occlusion.py"
     args = f"--folds 2 --per-category 2 --views 1 --categories mug,cup --clouds complete {extra}"
     cmd = [sys.executable, str(bench), "--json", str(out), *args.split(), "--scale", "model"]
-    subprocess.run(cmd, check=True, capture_output=True)
+    subprocess.run([*cmd, "--plots", str(tmp_path / "png")], check=True, capture_output=True)
     result = json.loads(out.read_text())
     for key in ("complete", "occluded"):
         assert set(result[key]) == methods
         assert all(0.0 <= a <= 1.0 for a in result[key].values())
         assert sum(f[key]["n"] for f in result["per_fold"]) == 4
+        clouds = [c for f in result["per_fold"] for c in f[key]["clouds"]]
+        for m in methods:
+            misses = sum(c["predicted"][m] != c["category"] for c in clouds)
+            assert sum(result["confusions"][key][m].values()) == misses
+            assert all(" → " in pair for pair in result["confusions"][key][m])
+    cut = [c for f in result["per_fold"] for c in f["occluded"]["clouds"]]
+    assert all(set(c["part_shares"]) <= {"body", "handle"} for c in cut)
+    assert all(0.0 <= s <= 1.0 for c in cut for s in c["part_shares"].values())
+    assert sum(g["n"] for g in result["by_visibility"].values()) == 4
+    assert (tmp_path / "png" / "occlusion_confusion.png").stat().st_size > 10_000
     assert result["protocol"]["scale"] == "model"
     assert result["protocol"]["voxel"] == (0.05 if extra else PartConfig.voxel)
 
