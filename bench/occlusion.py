@@ -66,6 +66,7 @@ from pathlib import Path
 import numpy as np
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
 
 # Run as a script, this folder (holding bench/perception.py) would shadow the package.
 _HERE = Path(__file__).resolve().parent
@@ -251,6 +252,28 @@ def plot_confusions(per_fold: list[dict], methods: list[str], categories: list[s
     plt.close(fig)
 
 
+def summary_table(summary: dict, methods: list[str]) -> Table:
+    """Accuracies (mean ± std over folds), the gap to the whole-object peer under the
+    cut, the split by visible parts and each method's most common errors on cut clouds."""
+    t = Table(title="Occlusion (thesis Table 6.4): trained on complete clouds")
+    groups = list(summary["by_visibility"])
+    columns = ("method", "complete", "occluded", "− local_hdp", *groups, "top errors, cut")
+    for col in columns:
+        t.add_column(col, justify="left" if col in ("method", columns[-1]) else "right")
+    for m in methods:
+        acc = [
+            f"{summary[k][m]:.3f} ± {summary['std'][k][m]:.3f}" for k in ("complete", "occluded")
+        ]
+        gap = 100 * (summary["occluded"][m] - summary["occluded"]["local_hdp"])
+        split = [f"{summary['by_visibility'][g][m]:.3f}" for g in groups]
+        errors = list(summary["confusions"]["occluded"][m].items())[:3]
+        top = ", ".join(f"{pair} {n}" for pair, n in errors)
+        t.add_row(m, *acc, f"{gap:+.1f}", *split, top)
+    counts = [f"n = {summary['by_visibility'][g]['n']}" for g in groups]
+    t.add_row("clouds", "", "", "", *counts, "", style="dim")
+    return t
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", required=True)
@@ -343,8 +366,8 @@ def main() -> None:
     summary["per_fold"] = per_fold
     summary["protocol"] = vars(a) | {"categories": len(categories), "views_total": len(views)}
     summary["seconds"] = round(time.perf_counter() - start, 1)
-    shown = ("complete", "occluded", "std", "by_visibility", "seconds")
-    print(json.dumps({k: summary[k] for k in shown}, indent=1))
+    Console(width=160).print(summary_table(summary, methods))
+    print(f"{summary['seconds']:.0f} s; written to {a.json}")
     with open(a.json, "w") as fh:
         json.dump(summary, fh, indent=1)
     if a.plots is not None:
