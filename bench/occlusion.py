@@ -239,13 +239,17 @@ def plot_confusions(per_fold: list[dict], methods: list[str], categories: list[s
     answered = all(p is not None for c in clouds for p in c["predicted"].values())
     extra = [] if answered else ["(no answer)"]
     index = {c: i for i, c in enumerate(categories)} | {None: len(categories)}
-    fig, axes = plt.subplots(1, len(methods), figsize=(6 * len(methods), 5.6), squeeze=False)
-    for ax, m in zip(axes[0], methods, strict=True):
+    cols = min(len(methods), 2)
+    rows = -(-len(methods) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(6.5 * cols, 6 * rows), squeeze=False)
+    for ax in axes.flat[len(methods) :]:
+        ax.set_axis_off()
+    for ax, m in zip(axes.flat, methods, strict=False):
         confusion = np.zeros((len(categories), len(categories) + len(extra)), dtype=int)
         for c in clouds:
             confusion[index[c["category"]], index[c["predicted"][m]]] += 1
         accuracy = np.trace(confusion) / max(confusion.sum(), 1)
-        title = f"{m}, cut clouds (accuracy {accuracy:.3f})"
+        title = f"{m}, cut clouds of all folds (pooled accuracy {accuracy:.3f})"
         draw_confusion(ax, confusion, categories, title, extra)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
