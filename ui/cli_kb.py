@@ -53,11 +53,21 @@ def user_errors() -> Iterator[None]:
 
 
 def require_directory(path: Path | None, option: str) -> None:
-    """Refuse an output ``path`` whose directory does not exist, before any work is done."""
+    """Refuse an output file ``path`` whose directory does not exist, or that is a
+    directory itself, before any work is done."""
     if path is not None and not path.parent.is_dir():
         raise typer.BadParameter(
             f"no directory {path.parent} to write {path.name} in", param_hint=option
         )
+    if path is not None and path.is_dir():
+        raise typer.BadParameter(f"{path} is a directory, not a file", param_hint=option)
+
+
+def require_folder(path: Path | None, option: str) -> None:
+    """Refuse a folder option that names an existing file, before any work is done
+    (the folder itself is created when the results are written)."""
+    if path is not None and path.exists() and not path.is_dir():
+        raise typer.BadParameter(f"{path} is a file, not a directory", param_hint=option)
 
 
 def open_kb(url: str | None) -> KnowledgeBase:

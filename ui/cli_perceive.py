@@ -18,7 +18,7 @@ from rich.table import Table
 from perception.evaluate import EvalPlan, full_evaluation
 from perception.io import write_pcd, write_ply
 from perception.synthetic import CATEGORIES, CLOUDS
-from ui.cli_kb import require_directory, user_errors
+from ui.cli_kb import require_directory, require_folder, user_errors
 
 out = Console()
 data_app = typer.Typer(no_args_is_help=True, help="Synthetic data.")
@@ -46,8 +46,7 @@ def synth(
     per-point ``label`` field (part index) and DIR/parts.json (part names)."""
     if fmt not in ("pcd", "ply"):
         raise typer.BadParameter("--format must be pcd or ply")
-    if out_dir.exists() and not out_dir.is_dir():
-        raise typer.BadParameter(f"{out_dir} is a file, not a directory", param_hint="--out")
+    require_folder(out_dir, "--out")
     write = write_pcd if fmt == "pcd" else write_ply
     parts: dict[str, list[str]] = {}
     with user_errors():
@@ -82,6 +81,7 @@ def evaluate(
 ) -> None:
     """Offline 10-fold CV, simulated-teacher experiments and latency (thesis §4.4)."""
     require_directory(json_file, "--json")
+    require_folder(plots, "--plots")
     plan = EvalPlan(
         offline_per_category,
         3,

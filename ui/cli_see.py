@@ -20,7 +20,7 @@ from perception.io import read_cloud
 from perception.recognise import Recogniser
 from perception.render import recognised, render_segmentations
 from perception.synthetic import CATEGORIES, generate_dataset
-from ui.cli_kb import require_directory, user_errors
+from ui.cli_kb import require_directory, require_folder, user_errors
 from ui.cli_learn import KbUrl
 
 out = Console()
@@ -45,6 +45,7 @@ def train(
         raise typer.BadParameter(
             f"unknown categories {unknown}; known: {known}", param_hint="--categories"
         )
+    require_folder(model, "--model")
     # The KB is opened first: one that cannot be opened fails before the teaching.
     with user_errors(), KnowledgeBase(kb) as store:
         rec = Recogniser()

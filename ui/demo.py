@@ -50,7 +50,7 @@ from perception.recognise import Recogniser, add_expert_argument, occlude
 from perception.synthetic import generate_dataset
 from reasoning import extensions
 from reasoning.explain import explain
-from ui.cli_kb import KbUrl, user_errors
+from ui.cli_kb import KbUrl, require_folder, user_errors
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "data" / "examples"
 DEMO_FRAMEWORKS = {
@@ -203,6 +203,7 @@ def demo(
     ] = False,
 ) -> None:
     """Run the main job: reasoning, learning, explained recognition, expert, export."""
+    require_folder(out_dir, "--out")
     start = time.perf_counter()
     with user_errors(), KnowledgeBase(kb) as store:
         out.rule(f"seewhy demo — knowledge base {store.url}")

@@ -94,3 +94,10 @@ def test_learner_train_names_an_unknown_scenario(kb_url):
     )
     assert res.exit_code == 2
     assert "unknown scenario '9'" in res.output and "Traceback" not in res.output
+
+
+def test_learn_refuses_a_directory_as_its_json_file_before_running(tmp_path):
+    res = CliRunner().invoke(app, ["learn", "--runs", "1", "--json", str(tmp_path)])
+    text = " ".join(res.output.replace("│", " ").split())
+    assert res.exit_code == 2
+    assert "is a directory, not a file" in text and "Traceback" not in text

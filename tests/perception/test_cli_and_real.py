@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pytest
 from scipy.spatial.transform import Rotation
 from typer.testing import CliRunner
 
@@ -52,14 +53,26 @@ def test_data_synth_complete_writes_whole_models(tmp_path):
     np.testing.assert_allclose(np.linalg.norm(cloud.normals, axis=1), 1.0, atol=1e-6)
 
 
-def test_data_synth_refuses_a_file_as_its_output_directory(tmp_path):
+@pytest.mark.parametrize(
+    ("command", "option"),
+    [
+        (["data", "synth", "--per-category", "1"], "--out"),
+        (["perceive", "eval", "--folds", "2"], "--plots"),
+        (["see-train", "--categories", "mug", "--per-category", "1"], "--model"),
+        (["demo", "--quick"], "--out"),
+    ],
+)
+def test_a_folder_option_naming_a_file_is_refused_before_any_work(tmp_path, command, option):
+    """Before any work, so that no long run is lost at its end; the file is kept."""
     target = tmp_path / "taken"
     target.write_text("keep me\n")
-    res = runner.invoke(app, ["data", "synth", "--out", str(target), "--per-category", "1"])
-    assert res.exit_code == 2
+    kb = ["--kb", f"sqlite:///{tmp_path / 'kb.db'}"] if command[0] in ("see-train", "demo") else []
+    res = runner.invoke(app, [*command, option, str(target), *kb])
     text = " ".join(res.output.replace("│", " ").split())
+    assert res.exit_code == 2, text
     assert "is a file, not a directory" in text and "Traceback" not in text
     assert target.read_text() == "keep me\n"
+    assert not (tmp_path / "kb.db").exists()
 
 
 def test_perceive_eval_json_tiny(tmp_path, monkeypatch):
