@@ -21,6 +21,7 @@ from rich.text import Text
 from kb.formats import read_framework
 from reasoning import AF
 from reasoning.explain import MODES, ExplanationError, explain
+from ui.cli_kb import require_directory
 from ui.iccma import ENGINES, BadInput, EngineOption, bad_input, check_choice, solve
 from ui.regress import Report, SuiteError, kb_snapshot, run_suite
 
@@ -86,6 +87,7 @@ def regress(
     ] = None,
 ) -> None:
     """Check a regression suite; exit 1 if any fact fails, 2 if the suite is malformed."""
+    require_directory(json_file, "--json")
     with bad_input("seewhy regress"):
         if engine is not None:
             check_choice(engine, ENGINES, "engine")

@@ -141,6 +141,12 @@ def test_missing_suite_exits_2(tmp_path):
     assert result.exit_code == 2 and "none.toml" in result.stderr
 
 
+def test_a_json_file_in_a_missing_directory_is_refused_before_the_suite_runs(tmp_path):
+    result = regress(EXAMPLE, "--json", tmp_path / "no" / "r.json")
+    text = " ".join(result.output.replace("│", " ").split())
+    assert result.exit_code == 2 and "no directory" in text and "Traceback" not in text
+
+
 def test_set_syntax():
     assert parse_sets("[]") == frozenset()
     assert parse_sets("[[]]") == [frozenset()]
