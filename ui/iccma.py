@@ -178,6 +178,9 @@ def solve(
         if problem is None or file is None:
             raise BadInput("both -p TASK-SEM and -f FILE are needed (see --help)")
         task, sem = parse_problem(problem)
+        for option, bound in (("--timeout", timeout), ("--memory-mb", memory_mb)):
+            if bound is not None and not bound > 0:
+                raise BadInput(f"{option} must be a positive number, not {bound:g}")
         check_choice(engine, ENGINES, "engine")
         if fmt is not None:
             check_choice(fmt, FORMATS, "format")

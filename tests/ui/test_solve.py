@@ -139,6 +139,8 @@ def test_problems_formats_and_banner():
         (["-p", "DS-ST", "-a", "A"], "not in the framework"),
         (["-p", "EE-PR", "-fo", "xml"], "xml"),
         (["-p", "EE-PR", "--engine", "fast"], "fast"),
+        (["-p", "SE-PR", "--timeout", "-1"], "--timeout must be a positive number, not -1"),
+        (["-p", "SE-PR", "--memory-mb", "0"], "--memory-mb must be a positive number, not 0"),
     ],
 )
 def test_bad_calls_exit_2_with_a_message(tmp_path, args, message):
