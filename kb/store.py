@@ -942,6 +942,16 @@ class KnowledgeBase:
         return row
 
     @staticmethod
+    def _require_revision(conn: Connection, at_revision: int | None) -> None:
+        """Refuse a revision the KB has not reached (or a negative one): reading the
+        state "at" a transaction that does not exist would silently give another."""
+        if at_revision is None:
+            return
+        latest = conn.execute(select(func.max(s.transactions.c.txid))).scalar() or 0
+        if not 0 <= at_revision <= latest:
+            raise NotFoundError(f"no revision {at_revision}: this KB's revisions are 0 to {latest}")
+
+    @staticmethod
     def _argument_rows(conn: Connection, fid: int, at_revision: int | None) -> list[Any]:
         a = s.arguments
         return conn.execute(
@@ -963,6 +973,7 @@ class KnowledgeBase:
     def arguments(self, framework: str, at_revision: int | None = None) -> list[ArgumentRecord]:
         """The framework's arguments at ``at_revision`` (now when None), in creation order."""
         with self._read() as conn:
+            self._require_revision(conn, at_revision)
             rows = self._argument_rows(conn, self._framework(conn, framework).id, at_revision)
         return [_argument_record(row) for row in rows]
 
@@ -974,6 +985,7 @@ class KnowledgeBase:
         """The framework as a :class:`Document` (for the format writers), read in one
         consistent transaction."""
         with self._read() as conn:
+            self._require_revision(conn, at_revision)
             fid = self._framework(conn, framework).id
             rows = self._argument_rows(conn, fid, at_revision)
             name_of = {row.arg_key: row.name for row in rows}
@@ -986,6 +998,7 @@ class KnowledgeBase:
         """The framework as the reasoning layer's value: a BAF when it has supports
         or argument weights, otherwise an AF.  Read in one consistent transaction."""
         with self._read() as conn:
+            self._require_revision(conn, at_revision)
             return self._snapshot(conn, self._framework(conn, framework).id, at_revision)
 
     def versioned_snapshot(self, framework: str) -> tuple[int, AF | BAF]:

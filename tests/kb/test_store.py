@@ -154,6 +154,16 @@ def test_snapshot_at_a_revision_is_time_travel(kb):
     assert set(kb.snapshot("f").names) == set("abcz")
 
 
+def test_a_revision_the_kb_has_not_reached_is_refused_not_read_as_now(kb):
+    small(kb)
+    latest = kb.revision("f")
+    assert kb.snapshot("f", at_revision=0) == AF("", [])
+    for read in (kb.snapshot, kb.export_document, kb.arguments):
+        for revision in (latest + 1, -1):
+            with pytest.raises(NotFoundError, match=f"no revision {revision}: .* 0 to {latest}"):
+                read("f", at_revision=revision)
+
+
 def test_stale_revision_is_refused(kb):
     small(kb)
     seen = kb.revision("f")
