@@ -1076,7 +1076,8 @@ class KnowledgeBase:
         return [{k: getattr(row, k) for k in keys} for row in rows]
 
     def history(self, framework: str | None = None, limit: int | None = None) -> list[Change]:
-        """Change-log entries, oldest first (only the last ``limit`` when given).
+        """Change-log entries, oldest first (only the last ``limit`` when given), of
+        ``framework`` when given (:class:`NotFoundError` if there is none of that name).
 
         An undo spanning several frameworks is logged once with their names joined
         by commas; it belongs to the history of each of them."""
@@ -1087,6 +1088,8 @@ class KnowledgeBase:
                 or_(c.framework == framework, c.framework.contains(",")),
             )
         with self._read() as conn:
+            if framework is not None:
+                self._framework(conn, framework)  # an unknown name is an error, not no history
             rows = conn.execute(query).all()
         entries = [_change(row) for row in reversed(rows)]
         if framework is not None:

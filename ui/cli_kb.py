@@ -273,7 +273,7 @@ def history(
     framework: Annotated[
         str | None, typer.Option("--framework", "-F", help="Only this one.")
     ] = None,
-    limit: Annotated[int | None, typer.Option(help="Only the last N changes.")] = None,
+    limit: Annotated[int | None, typer.Option(min=1, help="Only the last N changes.")] = None,
     as_json: JsonFlag = False,
 ) -> None:
     """Show the change log: who changed what, when."""

@@ -164,6 +164,12 @@ def test_a_revision_the_kb_has_not_reached_is_refused_not_read_as_now(kb):
                 read("f", at_revision=revision)
 
 
+def test_the_history_of_an_unknown_framework_is_an_error(kb):
+    small(kb)
+    with pytest.raises(NotFoundError, match="no framework named 'nope'"):
+        kb.history("nope")
+
+
 def test_stale_revision_is_refused(kb):
     small(kb)
     seen = kb.revision("f")
