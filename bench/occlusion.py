@@ -229,7 +229,7 @@ def by_visibility(per_fold: list[dict], methods: list[str]) -> dict[str, dict[st
 
 
 def plot_confusions(per_fold: list[dict], methods: list[str], categories: list[str], path: Path):
-    """One confusion matrix of the cut clouds per method, side by side (PNG)."""
+    """One confusion matrix of the cut clouds per method, two to a row (PNG)."""
     import matplotlib
 
     matplotlib.use("Agg")
