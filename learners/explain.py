@@ -11,12 +11,16 @@ first guess the explanation is the second-guess scores (Algorithm 2.3).
 AABL (thesis §3.4): the supporting nodes that fired for each behaviour, and
 the instance's combinations that were pruned (marked) for supporting more than
 one behaviour.
+
+Both: the instance's feature values that the learner never met while learning
+(``unseen``), which no argument can use; an instance made only of them gets the
+second guess.
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from learners.aabl import AABL
@@ -39,6 +43,7 @@ class PredictionExplanation:
     defeated: list[dict[str, Any]] = field(default_factory=list)
     outweighed: list[dict[str, Any]] = field(default_factory=list)
     scores: dict[str, float] = field(default_factory=dict)
+    unseen: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
@@ -59,6 +64,9 @@ class PredictionExplanation:
         if self.scores:
             parts = ", ".join(f"{b} {w:g}" for b, w in self.scores.items())
             lines.append(f"  supporting weights (Eq. 2.9): {parts}")
+        if self.unseen:
+            unseen = ", ".join(self.unseen)
+            lines.append(f"  never seen while learning (no argument uses them): {unseen}")
         return "\n".join(lines)
 
 
@@ -123,4 +131,6 @@ def _aabl(learner: AABL, x: Instance) -> PredictionExplanation:
 
 def explain_prediction(learner: ABL | AABL, x: Instance) -> PredictionExplanation:
     """Why ``learner`` predicts what it does for ``x`` (see the module docstring)."""
-    return _abl(learner, x) if isinstance(learner, ABL) else _aabl(learner, x)
+    unseen = [i for i in items_of(x) if i not in learner.vocab.bit]
+    explanation = _abl(learner, x) if isinstance(learner, ABL) else _aabl(learner, x)
+    return replace(explanation, unseen=unseen)
