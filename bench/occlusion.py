@@ -61,6 +61,7 @@ import dataclasses
 import json
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -174,8 +175,9 @@ def run_fold(
             for m, rec in recognisers.items():
                 predicted[m].append(rec.see(v.points, normals=v.normals).category)
             step()
-        predicted["local_hdp"] = [hdp.ask(x)[0] for x in d.features(dictionary)]
-        predicted["good_nn"] = [nn.ask(x)[0] for x in d.features(dictionary)]
+        xs = d.features(dictionary)
+        predicted["local_hdp"] = [hdp.ask(x)[0] for x in xs]
+        predicted["good_nn"] = [nn.ask(x)[0] for x in xs]
         out[name] = {
             m: float(np.mean([p == v.category for p, v in zip(ps, views, strict=True)]))
             for m, ps in predicted.items()
@@ -203,9 +205,7 @@ def confusions(per_fold: list[dict], key: str, methods: list[str]) -> dict[str, 
             for c in clouds
             if c["predicted"][m] != c["category"]
         ]
-        pairs, counts = np.unique(errors, return_counts=True) if errors else ([], [])
-        order = sorted(zip(pairs, counts, strict=True), key=lambda pc: (-pc[1], pc[0]))
-        out[m] = {str(p): int(c) for p, c in order}
+        out[m] = dict(sorted(Counter(errors).items(), key=lambda pc: (-pc[1], pc[0])))
     return out
 
 

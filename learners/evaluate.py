@@ -33,6 +33,7 @@ from learners.multi_success import RewardABL
 from learners.peers import PEERS
 from learners.scenarios import (
     BEHAVIOURS,
+    UnknownScenarioError,
     ceiling_curve,
     episode,
     multi_episode,
@@ -72,7 +73,10 @@ class Task:
         rng = random.Random(f"{self.seed}/{run}")
         if self.is_data:
             return data_stream(self.name, rng, self.attempts)
-        sc = scenario(self.name, self.table)
+        try:
+            sc = scenario(self.name, self.table)
+        except UnknownScenarioError as exc:
+            raise UnknownScenarioError(f"{exc}; data sets: {' '.join(DATASETS)}") from None
         if self.successes == "multi":
             return sc.multi_stream(rng, self.attempts)
         return sc.stream(rng, self.attempts)
@@ -228,6 +232,13 @@ def ceilings(task: Task) -> dict[str, dict[str, Any]]:
     return out
 
 
+def check_methods(methods: list[str]) -> None:
+    """Refuse a method name that is not one of :data:`METHODS`."""
+    unknown = [m for m in methods if m not in METHODS]
+    if unknown:
+        raise ValueError(f"unknown methods {unknown}; known: {', '.join(METHODS)}")
+
+
 def evaluate(
     task: Task,
     methods: list[str],
@@ -238,9 +249,7 @@ def evaluate(
 
     ``abl_runs`` evaluates ABL, whose cost grows as 2^features, on only the first
     that many of the runs (the same streams the other methods see first)."""
-    unknown = [m for m in methods if m not in METHODS]
-    if unknown:
-        raise ValueError(f"unknown methods {unknown}; known: {', '.join(METHODS)}")
+    check_methods(methods)
     features = len(task.stream(0)[0][0])
     results: dict[str, Any] = {}
     seen = seen_flags(task)

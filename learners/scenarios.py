@@ -127,6 +127,10 @@ SCENARIOS = {
 TABLES = ("joint", "path")
 
 
+class UnknownScenarioError(ValueError):
+    """A scenario name that is none of ``1``, ``2``, ``3`` or ``locations:N``."""
+
+
 def scenario(name: str, table: str = "joint") -> Scenario:
     """``1``, ``2``, ``3`` or ``locations:N``, with the ``joint`` or ``path`` table."""
     if table not in TABLES:
@@ -141,7 +145,7 @@ def scenario(name: str, table: str = "joint") -> Scenario:
         if n < 5:
             raise ValueError("locations:N needs N ≥ 5 (location 5 is the relevant one)")
         return Scenario(f"{n} locations", n, (5,), table)
-    raise ValueError(f"unknown scenario {name!r}; known: 1 2 3 locations:N")
+    raise UnknownScenarioError(f"unknown scenario {name!r}; known: 1 2 3 locations:N")
 
 
 def seen_keys(stream: list[tuple[State, Any]], sc: Scenario) -> list[bool]:

@@ -55,11 +55,13 @@ def user_errors() -> Iterator[None]:
 def require_directory(path: Path | None, option: str) -> None:
     """Refuse an output file ``path`` whose directory does not exist, or that is a
     directory itself, before any work is done."""
-    if path is not None and not path.parent.is_dir():
+    if path is None:
+        return
+    if not path.parent.is_dir():
         raise typer.BadParameter(
             f"no directory {path.parent} to write {path.name} in", param_hint=option
         )
-    if path is not None and path.is_dir():
+    if path.is_dir():
         raise typer.BadParameter(f"{path} is a directory, not a file", param_hint=option)
 
 

@@ -19,7 +19,7 @@ from kb.store import KnowledgeBase
 from learners.aabl import AABL
 from learners.abl import ABL
 from learners.datasets import DATASETS
-from learners.evaluate import METHODS, MethodError, Task, evaluate, run_once
+from learners.evaluate import METHODS, MethodError, Task, check_methods, evaluate, run_once
 from learners.explain import explain_prediction
 from learners.multi_success import RewardABL
 from learners.persistence import META
@@ -64,9 +64,10 @@ def learn(
     require_directory(plot, "--plot")
     with bad_input("seewhy learn"):
         names = [m.strip() for m in methods.split(",") if m.strip()]
-        unknown = [m for m in names if m not in METHODS]
-        if unknown or not names:
-            raise BadInput(f"unknown methods {unknown or [methods]}; known: {', '.join(METHODS)}")
+        try:
+            check_methods(names or [methods])  # nothing but commas: name what was given
+        except ValueError as exc:
+            raise BadInput(str(exc)) from None
         default = DATASETS[scenario][1] if scenario in DATASETS else 200
         if successes not in ("single", "multi"):
             raise BadInput(f"--successes must be single or multi, not {successes!r}")
@@ -74,8 +75,7 @@ def learn(
         try:
             task.stream(0)
         except ValueError as exc:
-            known = f"; data sets: {' '.join(DATASETS)}" if "unknown scenario" in str(exc) else ""
-            raise BadInput(f"{exc}{known}") from None
+            raise BadInput(str(exc)) from None
         columns = (
             TextColumn("{task.description}"),
             BarColumn(),
@@ -166,7 +166,7 @@ def _load(kb: KnowledgeBase, name: str) -> ABL | AABL:
 def train(
     framework: Annotated[str, typer.Option("--framework", "-F", help="Learner framework.")],
     method: Annotated[str, typer.Option(help="abl or aabl.")] = "aabl",
-    scenario: Annotated[str, typer.Option(help="1, 2, 3 or locations:N.")] = "1",
+    scenario: Annotated[str, typer.Option(help="1, 2, 3, spect, mushroom or locations:N.")] = "1",
     attempts: Annotated[int, typer.Option(min=1, help="Attempts to learn from.")] = 200,
     seed: Annotated[int, typer.Option(help="Seed.")] = 0,
     kb: KbUrl = None,
