@@ -7,19 +7,88 @@ A view (points, metres) goes through the feature layer
 the model blobs (``.npz``) and the dictionary into a directory and, given a
 KB, one fact per category pointing to its blob; :meth:`load` restores an agent
 that answers exactly as before.
+
+The dictionary of a new agent (:func:`synthetic_dictionary`) is built once from
+a pool of synthetic views of every generator category (§4.3.3 builds it from a
+pool of objects before any teaching). It does not depend on what is taught
+later, so the first category taught can be any one and new ones can follow at
+any time; the spin images are scale-free (fractions of the view's extent), so
+the same words describe real clouds.
 """
 
 from __future__ import annotations
 
 import json
+import shutil
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
-from perception.bow import Dictionary
+from perception.bow import Dictionary, build_dictionary
 from perception.features import DescriptorConfig, Features, view_spin_images
 from perception.local_hdp import LocalHDP
+
+#: The KB predicates of a saved agent's categories (subject ``category:<label>``).
+MODEL_FACTS = ("local_hdp_model", "taught_views")
+
+
+def synthetic_dictionary(
+    size: int = 90, seed: int = 0, config: DescriptorConfig | None = None
+) -> Dictionary:
+    """A ``size``-word k-means dictionary (§4.3.3) of the spin images of two views of
+    two instances of every synthetic category (seed ``seed``)."""
+    from perception.synthetic import generate_dataset
+
+    config = config or DescriptorConfig()
+    pool = generate_dataset(per_category=2, views=2, seed=seed)
+    return build_dictionary(
+        [view_spin_images(v.points, config) for v in pool], size, seed, fraction=1.0
+    )
+
+
+@dataclass(frozen=True)
+class Answer:
+    """Local-HDP's answer for one view: the per-word variational bound of every
+    known category, best first, and the category it picks (the highest bound).
+
+    ``confidences`` is the softmax of the bounds (a uniform prior over the known
+    categories), the confidence recorded in the KB."""
+
+    scores: dict[str, float]
+
+    @property
+    def label(self) -> str | None:
+        return next(iter(self.scores), None)
+
+    @property
+    def confidences(self) -> dict[str, float]:
+        s = np.array(list(self.scores.values()))
+        p = np.exp(s - s.max())
+        return dict(zip(self.scores, (p / p.sum()).tolist(), strict=True))
+
+    @property
+    def margin(self) -> float | None:
+        """How far the best bound is above the runner-up's (nats per word)."""
+        s = list(self.scores.values())
+        return s[0] - s[1] if len(s) > 1 else None
+
+    def text(self, name: str, taught: dict[str, int]) -> str:
+        """Why this category: whose model explains the view's words best, by how much."""
+        if self.label is None:
+            return f"{name}: no category taught yet"
+        best = self.scores[self.label]
+        conf = self.confidences[self.label]
+        views = taught[self.label]
+        line = (
+            f"{name}: {self.label} (confidence {conf:.2f}): the {self.label} model, taught "
+            f"{views} view{'' if views == 1 else 's'}, explains its visual words best, "
+            f"at {best:.3f} nats per word"
+        )
+        if self.margin is None:
+            return line + "; it is the only category taught"
+        second = list(self.scores)[1]
+        return line + f", {self.margin:.3f} above {second} ({self.scores[second]:.3f})"
 
 
 @dataclass
@@ -48,27 +117,81 @@ class PerceptionAgent:
         """The most likely category and the per-word bound of every category."""
         return self.learner.ask(self.features(points))
 
-    def report(self, kb, object_id: str, points: np.ndarray) -> tuple[str | None, float]:
-        """Ask, and record ``(object_id, like_category, label)`` in ``kb`` with confidence
-        = softmax of the per-word bounds (uniform prior over known categories)."""
-        label, scores = self.ask(points)
-        if label is None:
-            return None, 0.0
-        s = np.array(list(scores.values()))
-        conf = float(1.0 / np.exp(s - scores[label]).sum())
-        kb.add_fact(object_id, "like_category", label, confidence=conf, provenance="perception")
-        return label, conf
+    def answer(self, points: np.ndarray) -> Answer:
+        """:meth:`ask` as an :class:`Answer` (categories ranked, confidences, margin)."""
+        scores = self.ask(points)[1]
+        return Answer(dict(sorted(scores.items(), key=lambda kv: -kv[1])))
+
+    def record(self, kb, object_id: str, answer: Answer) -> float | None:
+        """Record ``(object_id, like_category, label)`` in ``kb`` with the answer's
+        confidence, which it returns (None, and nothing recorded, when no category
+        is known)."""
+        if answer.label is None:
+            return None
+        conf = answer.confidences[answer.label]
+        kb.add_fact(
+            object_id, "like_category", answer.label, confidence=conf, provenance="perception"
+        )
+        return conf
 
     def save(self, directory: str | Path, kb=None) -> None:
-        directory = Path(directory)
-        paths = self.learner.save(directory)
-        np.save(directory / "dictionary.npy", self.dictionary.words)
-        (directory / "descriptor.json").write_text(json.dumps(asdict(self.config)))
+        """Write the agent into ``directory`` (replaced whole: written next to it, then
+        swapped in) and, given ``kb``, its categories' facts in one transaction: a
+        ``MODEL_FACTS`` fact whose value changed is retracted and the new one added.
+
+        A directory that holds anything but a saved agent is refused
+        (:class:`FileExistsError`), so that nothing else is ever replaced."""
+        directory = Path(directory).resolve()
+        self.check_target(directory)
+        staging = directory.with_name(directory.name + ".saving")
+        shutil.rmtree(staging, ignore_errors=True)
+        names = self.learner.save(staging)
+        np.save(staging / "dictionary.npy", self.dictionary.words)
+        (staging / "descriptor.json").write_text(json.dumps(asdict(self.config)))
+        if directory.exists():
+            retired = directory.with_name(directory.name + ".replaced")
+            shutil.rmtree(retired, ignore_errors=True)
+            directory.rename(retired)
+            staging.rename(directory)
+            shutil.rmtree(retired)
+        else:
+            staging.rename(directory)
         if kb is not None:
-            for label, path in paths.items():
-                subject = f"category:{label}"
-                kb.add_fact(subject, "local_hdp_model", str(path.resolve()))
-                kb.add_fact(subject, "taught_views", str(self.learner.views[label]))
+            self._record(kb, {label: directory / path.name for label, path in names.items()})
+
+    def _record(self, kb, blobs: dict[str, Path]) -> None:
+        current = {
+            (f"category:{label}", predicate): value
+            for label, path in blobs.items()
+            for predicate, value in zip(
+                MODEL_FACTS, (str(path.resolve()), str(self.learner.views[label])), strict=True
+            )
+        }
+        live = {(f["subject"], f["predicate"]): f for f in kb.facts()}
+        changed = {key: value for key, value in current.items()
+                   if key not in live or live[key]["object"] != value}  # fmt: skip
+        if not changed:
+            return
+        with kb.transaction(source="perception", note="perception model saved") as tx:
+            for (subject, predicate), value in changed.items():
+                if (subject, predicate) in live:
+                    tx.retract_fact(live[subject, predicate]["id"])
+                tx.add_fact(subject, predicate, value)
+
+    @staticmethod
+    def saved_in(directory: str | Path) -> bool:
+        """Whether ``directory`` holds a saved agent."""
+        return (Path(directory) / "descriptor.json").is_file()
+
+    @classmethod
+    def check_target(cls, directory: str | Path) -> None:
+        """Refuse a save target that exists and is neither empty nor a saved agent."""
+        directory = Path(directory)
+        if directory.exists() and not cls.saved_in(directory) and any(directory.iterdir()):
+            raise FileExistsError(
+                f"{directory} holds other files, not a perception model; "
+                "give an empty or new directory"
+            )
 
     @classmethod
     def load(cls, directory: str | Path) -> PerceptionAgent:

@@ -12,11 +12,14 @@ length (:func:`perception.keypoints.length_unit`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from perception.good import good_descriptor
+from perception.io import Cloud, read_cloud
+from perception.io_checks import CloudFormatError
 from perception.keypoints import length_unit, surface_normals, voxel_keypoints
 from perception.spin_image import spin_images
 
@@ -33,6 +36,17 @@ class DescriptorConfig:
     normal_k: int = 12
     good_bins: int = 15
     unit: float | None = None
+
+
+def read_view(path: str | Path, config: DescriptorConfig = DescriptorConfig()) -> Cloud:
+    """:func:`perception.io.read_cloud`, refusing a cloud too small to describe: each
+    point's normal is fitted to its ``config.normal_k`` nearest neighbours, so a
+    view needs at least ``normal_k + 1`` points (:class:`CloudFormatError`)."""
+    cloud = read_cloud(path)
+    if len(cloud) <= config.normal_k:
+        need = config.normal_k + 1
+        raise CloudFormatError(path, f"{len(cloud)} points; a view needs at least {need}")
+    return cloud
 
 
 def view_spin_images(

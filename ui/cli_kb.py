@@ -269,6 +269,28 @@ def _num(x: float | None) -> str:
     return "" if x is None else f"{x:g}"
 
 
+@app.command("facts")
+def facts(
+    kb: KbUrl = None,
+    subject: Annotated[str | None, typer.Option(help="Only this subject's facts.")] = None,
+    as_json: JsonFlag = False,
+) -> None:
+    """List the live facts (perception's part and category facts, models' blobs)."""
+    with user_errors(), open_kb(kb) as store:
+        rows = store.facts(subject)
+    if as_json:
+        typer.echo(json.dumps(rows, indent=2))
+        return
+    table = Table(title=f"{store.url} — facts", box=None)
+    for col in ("id", "subject", "predicate", "object", "confidence", "provenance", "actor"):
+        table.add_column(col, overflow="fold", no_wrap=col != "object")
+    for f in rows:
+        conf = "" if f["confidence"] is None else f"{f['confidence']:.3f}"
+        table.add_row(str(f["id"]), f["subject"], f["predicate"], f["object"], conf,
+                      f["provenance"], f["actor"])  # fmt: skip
+    out.print(table)
+
+
 @app.command("history")
 def history(
     kb: KbUrl = None,

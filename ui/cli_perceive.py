@@ -1,6 +1,7 @@
 """``seewhy data synth`` and ``seewhy perceive eval``: the perception commands.
 
-``register(app)`` adds the ``data`` and ``perceive`` groups to the top-level app;
+``register(app)`` adds the ``data`` and ``perceive`` groups to the top-level app
+(``perceive teach`` and ``perceive ask`` come from :mod:`ui.cli_categories`);
 the work is done by :mod:`perception.synthetic` and :mod:`perception.evaluate`.
 """
 
@@ -18,11 +19,13 @@ from rich.table import Table
 from perception.evaluate import EvalPlan, full_evaluation
 from perception.io import write_pcd, write_ply
 from perception.synthetic import CATEGORIES, CLOUDS
+from ui import cli_categories
 from ui.cli_kb import require_directory, require_folder, user_errors
 
 out = Console()
 data_app = typer.Typer(no_args_is_help=True, help="Synthetic data.")
-perceive_app = typer.Typer(no_args_is_help=True, help="Perception: evaluation of Local-HDP.")
+PERCEIVE_HELP = "Local-HDP category recognition: teach, ask (§4.3.5) and evaluate (§4.4)."
+perceive_app = typer.Typer(no_args_is_help=True, help=PERCEIVE_HELP)
 
 
 @data_app.command("synth")
@@ -132,4 +135,5 @@ def print_result(result: dict) -> None:
 
 def register(app: typer.Typer) -> None:
     app.add_typer(data_app, name="data", help="Synthetic data.")
-    app.add_typer(perceive_app, name="perceive", help="Perception evaluation.")
+    cli_categories.register(perceive_app)
+    app.add_typer(perceive_app, name="perceive", help=PERCEIVE_HELP)

@@ -16,7 +16,7 @@ from rich.console import Console
 
 from kb.errors import NotFoundError
 from kb.store import KnowledgeBase
-from perception.io import read_cloud
+from perception.features import read_view
 from perception.recognise import Recogniser
 from perception.render import recognised, render_segmentations
 from perception.synthetic import CATEGORIES, generate_dataset
@@ -67,7 +67,7 @@ def see(
     """Segment parts, record them in the KB, recognise the category and explain it."""
     require_directory(png, "--png")
     with user_errors():
-        read = read_cloud(cloud)
+        read = read_view(cloud)
         with KnowledgeBase(kb) as store:
             try:
                 recogniser = Recogniser.load(model, store)

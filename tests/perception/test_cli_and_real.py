@@ -7,10 +7,9 @@ import pytest
 from scipy.spatial.transform import Rotation
 from typer.testing import CliRunner
 
+from kb.store import KnowledgeBase
 from perception.agent import PerceptionAgent
-from perception.bow import build_dictionary
-from perception.features import view_spin_images
-from perception.io import read_cloud
+from perception.io import read_cloud, write_pcd
 from ui.cli import app
 
 runner = CliRunner()
@@ -60,13 +59,15 @@ def test_data_synth_complete_writes_whole_models(tmp_path):
         (["perceive", "eval", "--folds", "2"], "--plots"),
         (["see-train", "--categories", "mug", "--per-category", "1"], "--model"),
         (["demo", "--quick"], "--out"),
+        (["perceive", "teach", "mug", "nosuch.pcd"], "--model"),
     ],
 )
 def test_a_folder_option_naming_a_file_is_refused_before_any_work(tmp_path, command, option):
     """Before any work, so that no long run is lost at its end; the file is kept."""
     target = tmp_path / "taken"
     target.write_text("keep me\n")
-    kb = ["--kb", f"sqlite:///{tmp_path / 'kb.db'}"] if command[0] in ("see-train", "demo") else []
+    uses_kb = command[0] in ("see-train", "demo") or command[:2] == ["perceive", "teach"]
+    kb = ["--kb", f"sqlite:///{tmp_path / 'kb.db'}"] if uses_kb else []
     res = runner.invoke(app, [*command, option, str(target), *kb])
     text = " ".join(res.output.replace("│", " ").split())
     assert res.exit_code == 2, text
@@ -128,18 +129,103 @@ def _views_of(points, rng, n):
     return out
 
 
-def test_recognition_demo_on_real_good_clouds(good_dir):
+def test_recognition_demo_on_real_good_clouds(good_dir, tmp_path):
+    """The real-data smoke test, through the command line: each category taught in
+    its own ``perceive teach`` (the first creates the model), then ``perceive ask``
+    on other views; the KB gets one answer per cloud and one live fact per
+    (category, predicate)."""
     rng = np.random.default_rng(0)
     names = ["bottle", "bowl", "plate", "vase"]
     clouds = {n: read_cloud(good_dir / f"{n}.pcd").points for n in names}
-    taught = {n: _views_of(p, rng, 3) for n, p in clouds.items()}
-    dic = build_dictionary(
-        [view_spin_images(v) for vs in taught.values() for v in vs], 40, fraction=1.0
+    kb_url = f"sqlite:///{tmp_path / 'kb.db'}"
+    common = ["--model", str(tmp_path / "model"), "--kb", kb_url]
+    files = {}
+    for stage in ("taught", "asked"):
+        for n, p in clouds.items():
+            for i, view in enumerate(_views_of(p, rng, 3)):
+                files[stage, n, i] = tmp_path / f"{stage}_{n}_{i}.pcd"
+                write_pcd(files[stage, n, i], view)
+    for n in names:
+        taught = [str(files["taught", n, i]) for i in range(3)]
+        res = runner.invoke(
+            app, ["perceive", "teach", n, *taught, *common, "--dictionary-size", "40"]
+        )
+        assert res.exit_code == 0, res.output
+    asked = [str(files["asked", n, i]) for n in names for i in range(3)]
+    res = runner.invoke(
+        app, ["perceive", "ask", *asked, *common, "--json", str(tmp_path / "a.json")]
     )
-    agent = PerceptionAgent.new(dic)
-    for n, vs in taught.items():
-        for v in vs:
-            agent.teach(v, n)
-    asked = [(n, agent.ask(v)[0]) for n, p in clouds.items() for v in _views_of(p, rng, 3)]
-    accuracy = np.mean([a == b for a, b in asked])
-    assert accuracy >= 0.75, asked
+    assert res.exit_code == 0, res.output
+    answers = json.loads((tmp_path / "a.json").read_text())
+    truth = [n for n in names for _ in range(3)]
+    accuracy = np.mean([a["label"] == t for a, t in zip(answers, truth, strict=True)])
+    assert accuracy >= 0.75, [(a["object"], a["label"]) for a in answers]
+    for a in answers:
+        best = max(a["scores"], key=a["scores"].get)
+        assert a["label"] == best and 0 < a["confidence"] <= 1 and a["margin"] >= 0
+        assert f"{a['object']}.pcd: {a['label']} (confidence" in " ".join(res.output.split())
+    with KnowledgeBase(kb_url) as kb:
+        facts = kb.facts()
+    recorded = {f["subject"]: (f["object"], f["confidence"]) for f in facts
+                if f["predicate"] == "like_category"}  # fmt: skip
+    assert recorded == {a["object"]: (a["label"], pytest.approx(a["confidence"])) for a in answers}
+    model_facts = [
+        (f["subject"], f["predicate"]) for f in facts if f["subject"].startswith("category:")
+    ]
+    assert sorted(model_facts) == sorted(
+        (f"category:{n}", p) for n in names for p in ("local_hdp_model", "taught_views")
+    )
+    views = {f["subject"]: f["object"] for f in facts if f["predicate"] == "taught_views"}
+    assert views == {f"category:{n}": "3" for n in names}
+
+
+def test_perceive_teach_again_rewrites_only_the_changed_facts(tmp_path, good_dir):
+    kb_url = f"sqlite:///{tmp_path / 'kb.db'}"
+    common = ["--model", str(tmp_path / "model"), "--kb", kb_url, "--dictionary-size", "20"]
+    for label, cloud in (("bottle", "bottle.pcd"), ("bowl", "bowl.pcd"), ("bottle", "vase.pcd")):
+        res = runner.invoke(app, ["perceive", "teach", label, str(good_dir / cloud), *common])
+        assert res.exit_code == 0, res.output
+    assert "knows bottle (2 views), bowl (1 view)" in " ".join(res.output.split())
+    with KnowledgeBase(kb_url) as kb:
+        live = {(f["subject"], f["predicate"]): (f["id"], f["object"]) for f in kb.facts()}
+        retracted = [e for e in kb.history() if e.op == "retract_fact"]
+    assert live["category:bottle", "taught_views"][1] == "2"
+    assert live["category:bowl", "taught_views"][1] == "1"
+    assert len(retracted) == 1  # bottle's old view count; its blob path did not change
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["kb.db", "model"]  # nothing staged left
+    assert PerceptionAgent.load(tmp_path / "model").learner.views == {"bottle": 2, "bowl": 1}
+    res = runner.invoke(
+        app, ["kb", "facts", "--kb", kb_url, "--subject", "category:bowl", "--json"]
+    )
+    listed = {(f["predicate"], f["object"]) for f in json.loads(res.output)}
+    assert listed == {(p, o) for (s, p), (_, o) in live.items() if s == "category:bowl"}
+
+
+def test_perceive_bad_input_is_refused_with_nothing_written(tmp_path, good_dir):
+    kb_url = f"sqlite:///{tmp_path / 'kb.db'}"
+    common = ["--model", str(tmp_path / "model"), "--kb", kb_url]
+    bad = tmp_path / "bad.pcd"
+    bad.write_text("VERSION .7\nFIELDS x y z\nPOINTS two\n")
+    res = runner.invoke(
+        app, ["perceive", "teach", "mug", str(good_dir / "bowl.pcd"), str(bad), *common]
+    )
+    text = " ".join(res.output.split())
+    assert res.exit_code == 2 and "bad.pcd" in text and "Traceback" not in text, text
+    assert not (tmp_path / "model").exists() and not (tmp_path / "kb.db").exists()
+    tiny = tmp_path / "tiny.xyz"
+    tiny.write_text("0 0 0\n1 0 0\n0 1 0\n")
+    res = runner.invoke(app, ["perceive", "teach", "mug", str(tiny), *common])
+    text = " ".join(res.output.split())
+    assert res.exit_code == 2 and "tiny.xyz: 3 points; a view needs at least 13" in text, text
+    assert not (tmp_path / "model").exists() and not (tmp_path / "kb.db").exists()
+    res = runner.invoke(app, ["perceive", "ask", str(good_dir / "bowl.pcd"), *common])
+    text = " ".join(res.output.split())
+    assert res.exit_code == 2 and "no perception model in" in text and "perceive teach" in text
+    res = runner.invoke(app, ["perceive", "teach", " ", str(good_dir / "bowl.pcd"), *common])
+    assert res.exit_code == 2 and "must not be empty" in res.output
+    (tmp_path / "model").mkdir()
+    (tmp_path / "model" / "notes.txt").write_text("mine\n")
+    res = runner.invoke(app, ["perceive", "teach", "bowl", str(good_dir / "bowl.pcd"), *common])
+    text = " ".join(res.output.split())
+    assert res.exit_code == 2 and "holds other files, not a perception model" in text, text
+    assert [p.name for p in (tmp_path / "model").iterdir()] == ["notes.txt"]

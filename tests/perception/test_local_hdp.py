@@ -1,7 +1,9 @@
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
-from perception.agent import PerceptionAgent
+from perception.agent import Answer, PerceptionAgent
 from perception.bow import build_dictionary
 from perception.features import Features, view_spin_images
 from perception.local_hdp import LocalHDP
@@ -59,6 +61,19 @@ def test_agent_open_ended_persist_and_kb(tmp_path, views, dictionary):
     facts = {(f["subject"], f["predicate"]) for f in kb.facts()}
     assert ("category:mug", "local_hdp_model") in facts
     assert ("category:bottle", "taught_views") in facts
-    label, conf = restored.report(kb, "object:1", views[14].points)
+    conf = restored.record(kb, "object:1", restored.answer(views[14].points))
     assert 0 < conf <= 1 and any(f["subject"] == "object:1" for f in kb.facts())
     kb.close()
+
+
+@given(st.lists(st.floats(-50, 0), min_size=1, max_size=6))
+def test_answer_ranks_and_normalises_the_bounds(bounds):
+    scores = {f"c{i}": b for i, b in enumerate(bounds)}
+    answer = Answer(dict(sorted(scores.items(), key=lambda kv: -kv[1])))
+    assert scores[answer.label] == max(bounds)
+    assert sum(answer.confidences.values()) == pytest.approx(1.0)
+    assert max(answer.confidences, key=answer.confidences.get) == answer.label
+    if len(bounds) == 1:
+        assert answer.margin is None and "only category taught" in answer.text("x", {"c0": 2})
+    else:
+        assert answer.margin == pytest.approx(sorted(bounds)[-1] - sorted(bounds)[-2])

@@ -177,6 +177,10 @@ def test_cli_train_then_see(tmp_path) -> None:
     assert res.exit_code == 2
     problem = f"the binary data ends after 0 of the {len(whole.points)} vertices"
     assert f"{broken}: {problem}" in res.output
+    few = tmp_path / "few.xyz"
+    few.write_text("".join(f"{i} {i % 3} 0\n" for i in range(12)))
+    res = runner.invoke(app, ["see", str(few), "--model", model, "--kb", kb])
+    assert res.exit_code == 2 and "12 points; a view needs at least 13" in res.output
     mug = str(tmp_path / "mug.pcd")
     res = runner.invoke(app, ["see", mug, "--model", str(tmp_path), "--kb", kb])
     assert res.exit_code == 2 and "holds no saved part segmenter" in res.output

@@ -20,7 +20,7 @@ import numpy as np
 import streamlit as st
 
 from kb.errors import KBError, NotFoundError
-from perception.io import read_cloud
+from perception.features import read_view
 from perception.io_checks import CloudFormatError
 from perception.recognise import FRAMEWORK, Recogniser, Seen
 from perception.render import recognised, render_segmentations
@@ -89,7 +89,7 @@ def load_recogniser(model: str) -> Recogniser | None:
 
 def _read(path: Path, name: str) -> Cloud | None:
     try:
-        read = read_cloud(path)
+        read = read_view(path)
     except CloudFormatError as exc:  # named by the file the expert gave, not a temporary copy
         st.error(
             f"Cannot read the cloud `{exc.located(name)}`: {exc.problem}",
@@ -120,7 +120,7 @@ def read_path(text: str) -> Cloud | None:
 
 def read_upload(upload) -> Cloud | None:
     """The uploaded cloud (written to a temporary file with its suffix, for
-    :func:`perception.io.read_cloud`), or ``None`` after showing why not."""
+    :func:`perception.features.read_view`), or ``None`` after showing why not."""
     suffix = Path(upload.name).suffix.lower()
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / f"cloud{suffix}"

@@ -1,0 +1,143 @@
+"""``seewhy perceive teach`` and ``seewhy perceive ask``: open-ended category
+recognition on point-cloud files (thesis §4.3.5), through
+:class:`perception.agent.PerceptionAgent` (Local-HDP).
+
+``teach LABEL CLOUD…`` creates the model directory on first use (its dictionary
+from synthetic views, :func:`perception.agent.synthetic_dictionary`), updates
+``LABEL``'s local model with each cloud and saves the model and its KB facts;
+the same command is the correction after a wrong answer (§4.3.5: the
+category's model is updated with the view). ``ask CLOUD…`` names each cloud's
+category with the per-word bound of every category and records
+``(object, like_category, label)`` in the KB.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from kb.store import KnowledgeBase
+from perception.agent import Answer, PerceptionAgent, synthetic_dictionary
+from perception.features import read_view
+from ui.cli_kb import require_directory, require_folder, user_errors
+from ui.cli_learn import KbUrl
+
+out = Console()
+ModelDir = Annotated[
+    Path, typer.Option("--model", help="Local-HDP model directory (created by teach).")
+]
+Clouds = Annotated[list[Path], typer.Argument(help="Point clouds (PCD, PLY, XYZ).")]
+
+
+def _read_all(clouds: list[Path]) -> list[tuple[Path, np.ndarray]]:
+    """Every cloud's points, read (and refused if too small) before anything is
+    taught or written."""
+    return [(path, read_view(path).points) for path in clouds]
+
+
+def teach(
+    label: Annotated[str, typer.Argument(help="The category of every cloud given.")],
+    clouds: Clouds,
+    model: ModelDir = Path("perceive-model"),
+    kb: KbUrl = None,
+    dictionary_size: Annotated[
+        int, typer.Option(min=2, help="Visual words of a new model's dictionary.")
+    ] = 90,
+    seed: Annotated[int, typer.Option(help="Seed of a new model's dictionary.")] = 0,
+) -> None:
+    """Teach LABEL with each cloud and save the model and its KB facts.
+
+    A new category can be taught at any time; teaching the right label after a
+    wrong answer is the correction of §4.3.5."""
+    if not label.strip():
+        raise typer.BadParameter("the label must not be empty", param_hint="LABEL")
+    require_folder(model, "--model")
+    with user_errors():
+        PerceptionAgent.check_target(model)
+        views = _read_all(clouds)
+        with KnowledgeBase(kb) as store:
+            if PerceptionAgent.saved_in(model):
+                agent = PerceptionAgent.load(model)
+            else:
+                out.print(f"new model: a {dictionary_size}-word dictionary from synthetic views")
+                agent = PerceptionAgent.new(synthetic_dictionary(dictionary_size, seed))
+            for _, points in views:
+                agent.teach(points, label)
+            agent.save(model, store)
+    known = ", ".join(f"{c} ({_views(n)})" for c, n in agent.learner.views.items())
+    out.print(f"taught {label} {_views(len(views))}; the model in {model} knows {known}")
+
+
+def _views(n: int) -> str:
+    return f"{n} view" + ("" if n == 1 else "s")
+
+
+def ask(
+    clouds: Clouds,
+    model: ModelDir = Path("perceive-model"),
+    kb: KbUrl = None,
+    json_file: Annotated[
+        Path | None, typer.Option("--json", help="Write the answers here.")
+    ] = None,
+) -> None:
+    """Name each cloud's category, say why, and record the answer in the KB.
+
+    Why: every category's per-word bound, best first. The KB gets the fact
+    (cloud name, like_category, label) with its confidence."""
+    require_directory(json_file, "--json")
+    with user_errors():
+        views = _read_all(clouds)
+        if not PerceptionAgent.saved_in(model):
+            raise FileNotFoundError(
+                f"no perception model in {model}; teach one with "
+                f"`seewhy perceive teach LABEL CLOUD… --model {model}`"
+            )
+        agent = PerceptionAgent.load(model)
+        with KnowledgeBase(kb) as store:
+            answers = []
+            for path, points in views:
+                answer = agent.answer(points)
+                agent.record(store, path.stem, answer)
+                answers.append((path, answer))
+    taught = agent.learner.views
+    for path, answer in answers:
+        out.print(answer.text(path.name, taught), highlight=False)
+        out.print(_ranking(answer, taught, agent.learner.n_topics()))
+    if json_file is not None:
+        doc = [_as_json(path, answer) for path, answer in answers]
+        json_file.write_text(json.dumps(doc, indent=1) + "\n")
+
+
+def _ranking(answer: Answer, taught: dict[str, int], topics: dict[str, int]) -> Table:
+    table = Table(box=None, pad_edge=False)
+    for col in ("category", "nats per word", "confidence", "taught views", "topics"):
+        table.add_column(col, justify="left" if col == "category" else "right")
+    conf = answer.confidences
+    for label, score in answer.scores.items():
+        table.add_row(
+            label, f"{score:.3f}", f"{conf[label]:.2f}", str(taught[label]), str(topics[label])
+        )
+    return table
+
+
+def _as_json(path: Path, answer: Answer) -> dict:
+    return {
+        "cloud": str(path),
+        "object": path.stem,
+        "label": answer.label,
+        "confidence": answer.confidences[answer.label],
+        "margin": answer.margin,
+        "scores": answer.scores,
+    }
+
+
+def register(group: typer.Typer) -> None:
+    """Add ``teach`` and ``ask`` to the ``seewhy perceive`` group."""
+    group.command("teach")(teach)
+    group.command("ask")(ask)
