@@ -1,15 +1,18 @@
 """The CLI commands on tiny inputs, and the real-data recognition smoke test."""
 
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 from typer.testing import CliRunner
 
 from kb.store import KnowledgeBase
 from perception.agent import PerceptionAgent
 from perception.io import read_cloud, write_pcd
+from perception.real_views import rotated_crops
 from ui.cli import app
 
 runner = CliRunner()
@@ -117,18 +120,6 @@ def test_perceive_eval_json_tiny(tmp_path, monkeypatch):
     assert (tmp_path / "confusion_local_hdp.png").stat().st_size > 0
 
 
-def _views_of(points, rng, n):
-    """Rotated copies of a real object cloud, each cropped by a random half-space
-    that removes up to a fifth of it (a different partial view)."""
-    out = []
-    for _ in range(n):
-        p = points @ Rotation.random(random_state=rng).as_matrix().T
-        d = rng.normal(size=3)
-        proj = p @ (d / np.linalg.norm(d))
-        out.append(p[proj <= np.quantile(proj, rng.uniform(0.8, 1.0))])
-    return out
-
-
 def test_recognition_demo_on_real_good_clouds(good_dir, tmp_path):
     """The real-data smoke test, through the command line: each category taught in
     its own ``perceive teach`` (the first creates the model), then ``perceive ask``
@@ -142,7 +133,7 @@ def test_recognition_demo_on_real_good_clouds(good_dir, tmp_path):
     files = {}
     for stage in ("taught", "asked"):
         for n, p in clouds.items():
-            for i, view in enumerate(_views_of(p, rng, 3)):
+            for i, view in enumerate(rotated_crops(p, rng, 3)):
                 files[stage, n, i] = tmp_path / f"{stage}_{n}_{i}.pcd"
                 write_pcd(files[stage, n, i], view)
     for n in names:
@@ -229,3 +220,18 @@ def test_perceive_bad_input_is_refused_with_nothing_written(tmp_path, good_dir):
     text = " ".join(res.output.split())
     assert res.exit_code == 2 and "holds other files, not a perception model" in text, text
     assert [p.name for p in (tmp_path / "model").iterdir()] == ["notes.txt"]
+
+
+def test_real_good_bench_writes_every_method(tmp_path):
+    """``bench/real_good.py`` end to end on one small draw: every method's accuracy
+    agrees with the errors it lists (7 objects × 3 asked views)."""
+    bench = Path(__file__).resolve().parents[2] / "bench" / "real_good.py"
+    out = tmp_path / "r.json"
+    args = ["--seeds", "0", "--taught", "1", "--dictionary-size", "20", "--json", str(out)]
+    subprocess.run([sys.executable, str(bench), *args], check=True, capture_output=True)
+    doc = json.loads(out.read_text())
+    assert len(doc["objects"]) == 7 and doc["setup"]["taught"] == 1
+    for method in ("local_hdp_synthetic", "local_hdp_taught", "good_nn"):
+        draw = doc["draws"]["0"][method]
+        assert draw["accuracy"] == pytest.approx(1 - len(draw["errors"]) / 21)
+        assert doc["summary"][method]["accuracy"] == draw["accuracy"]

@@ -1,0 +1,127 @@
+"""Local-HDP on the real GOOD clouds, as ``seewhy perceive teach`` / ``ask`` run it (issue 5).
+
+Each of the seven real object scans in ``data/pointclouds/good`` is one category.
+Per draw (seed), every object gets ``--taught`` (3) taught and 3 asked views
+(:func:`perception.real_views.rotated_crops`: a random rotation, then a random
+half-space keeping ``--keep`` (0.8) to 100 % of the points); every category is
+taught before any view is asked. Methods, on the same views:
+
+* ``local_hdp_synthetic`` — the command line's agent: Local-HDP over a dictionary
+  of synthetic views (:func:`perception.agent.synthetic_dictionary`), fixed
+  before anything is taught;
+* ``local_hdp_taught`` — Local-HDP over a dictionary of the taught views
+  themselves (the thesis's §4.3.3 pool is the training data), same size;
+* ``good_nn`` — GOOD + nearest neighbour (χ²), the issue's instance-based peer.
+
+    .venv/bin/python bench/real_good.py --json bench/real_good.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+from rich.progress import Progress
+from rich.table import Table
+
+_HERE = Path(__file__).resolve().parent
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
+
+from perception.agent import PerceptionAgent, synthetic_dictionary  # noqa: E402
+from perception.bow import build_dictionary  # noqa: E402
+from perception.features import Features, view_good, view_spin_images  # noqa: E402
+from perception.io import read_cloud  # noqa: E402
+from perception.peers import NearestNeighbour  # noqa: E402
+from perception.real_views import rotated_crops  # noqa: E402
+from ui.cli_perceive import out  # noqa: E402
+
+GOOD = _HERE.parent / "data" / "pointclouds" / "good"
+REFERENCE = "local_hdp_synthetic"
+
+
+def one_draw(clouds: dict[str, np.ndarray], seed: int, args, synthetic) -> dict:
+    """Accuracy of every method on one draw of taught and asked views."""
+    rng = np.random.default_rng(seed)
+    keep = (args.keep, 1.0)
+    taught = {n: rotated_crops(p, rng, args.taught, keep) for n, p in clouds.items()}
+    asked = {n: rotated_crops(p, rng, 3, keep) for n, p in clouds.items()}
+    words = args.dictionary_size
+    spins = [view_spin_images(v) for vs in taught.values() for v in vs]
+    agents = {
+        REFERENCE: PerceptionAgent.new(synthetic),
+        "local_hdp_taught": PerceptionAgent.new(build_dictionary(spins, words, fraction=1.0)),
+    }
+    nn = NearestNeighbour("good")
+    for name, views in taught.items():
+        for v in views:
+            for agent in agents.values():
+                agent.teach(v, name)
+            nn.teach(Features(np.zeros(0), view_good(v)), name)
+    answers: dict[str, list[tuple[str, str]]] = {m: [] for m in [*agents, "good_nn"]}
+    for name, views in asked.items():
+        for v in views:
+            for method, agent in agents.items():
+                answers[method].append((name, agent.ask(v)[0]))
+            answers["good_nn"].append((name, nn.ask(Features(np.zeros(0), view_good(v)))[0]))
+    return {
+        m: {
+            "accuracy": float(np.mean([t == a for t, a in pairs])),
+            "errors": [f"{t} → {a}" for t, a in pairs if t != a],
+        }
+        for m, pairs in answers.items()
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", help="write results to this file")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    ap.add_argument("--dictionary-size", type=int, default=90)
+    ap.add_argument("--taught", type=int, default=3, help="taught views per object")
+    ap.add_argument("--keep", type=float, default=0.8, help="least share a crop keeps")
+    args = ap.parse_args()
+    clouds = {
+        p.stem: read_cloud(p).points for p in sorted(GOOD.iterdir()) if p.suffix in (".pcd", ".ply")
+    }
+    synthetic = synthetic_dictionary(args.dictionary_size)
+    draws = {}
+    with Progress(console=out, transient=True) as progress:
+        task = progress.add_task("draws", total=len(args.seeds))
+        for seed in args.seeds:
+            draws[seed] = one_draw(clouds, seed, args, synthetic)
+            progress.advance(task)
+    methods = list(draws[args.seeds[0]])
+    summary = {}
+    for m in methods:
+        acc = np.array([draws[s][m]["accuracy"] for s in args.seeds])
+        summary[m] = {"accuracy": float(acc.mean()), "std": float(acc.std())}
+    table = Table(
+        title=f"{len(clouds)} real GOOD objects, {args.taught} taught + 3 asked views each "
+        f"(crops keep ≥ {args.keep:.0%}), {len(args.seeds)} draws, "
+        f"{args.dictionary_size}-word dictionaries"
+    )
+    for col in ("method", "accuracy", *(f"seed {s}" for s in args.seeds), "vs " + REFERENCE):
+        table.add_column(col, justify="right")
+    ref = summary[REFERENCE]["accuracy"]
+    for m in methods:
+        table.add_row(
+            m,
+            f"{summary[m]['accuracy']:.3f} ± {summary[m]['std']:.3f}",
+            *(f"{draws[s][m]['accuracy']:.3f}" for s in args.seeds),
+            f"{summary[m]['accuracy'] / ref:.2f}×",
+        )
+    out.print(table)
+    for m in methods:
+        errors = [e for s in args.seeds for e in draws[s][m]["errors"]]
+        out.print(f"{m} errors: {', '.join(errors) or 'none'}")
+    if args.json:
+        setup = {"taught": args.taught, "keep": args.keep, "words": args.dictionary_size}
+        doc = {"objects": sorted(clouds), "setup": setup, "summary": summary, "draws": draws}
+        Path(args.json).write_text(json.dumps(doc, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
