@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -103,20 +104,23 @@ def main() -> None:
         f"(crops keep ≥ {args.keep:.0%}), {len(args.seeds)} draws, "
         f"{args.dictionary_size}-word dictionaries"
     )
-    for col in ("method", "accuracy", *(f"seed {s}" for s in args.seeds), "vs " + REFERENCE):
+    for col in ("method", "accuracy", "worst draw", "best draw", "vs " + REFERENCE):
         table.add_column(col, justify="right")
     ref = summary[REFERENCE]["accuracy"]
     for m in methods:
+        acc = [draws[s][m]["accuracy"] for s in args.seeds]
         table.add_row(
             m,
             f"{summary[m]['accuracy']:.3f} ± {summary[m]['std']:.3f}",
-            *(f"{draws[s][m]['accuracy']:.3f}" for s in args.seeds),
+            f"{min(acc):.3f}",
+            f"{max(acc):.3f}",
             f"{summary[m]['accuracy'] / ref:.2f}×",
         )
     out.print(table)
     for m in methods:
-        errors = [e for s in args.seeds for e in draws[s][m]["errors"]]
-        out.print(f"{m} errors: {', '.join(errors) or 'none'}")
+        errors = Counter(e for s in args.seeds for e in draws[s][m]["errors"])
+        listed = ", ".join(f"{e} ×{n}" for e, n in errors.most_common()) or "none"
+        out.print(f"{m} errors: {listed}")
     if args.json:
         setup = {"taught": args.taught, "keep": args.keep, "words": args.dictionary_size}
         doc = {"objects": sorted(clouds), "setup": setup, "summary": summary, "draws": draws}

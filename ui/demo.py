@@ -12,6 +12,10 @@
    framework ``see:aabl``); a held-out complete object and an occluded one
    (§6.5.3.1) are recognised, their part facts written to the KB, and the
    answers explained.
+   *Real scans* (3b, §4.3.5): Local-HDP (:class:`perception.agent.PerceptionAgent`,
+   as ``seewhy perceive teach`` / ``ask`` run it) is taught two rotated, cropped
+   views of each real object in ``data/pointclouds/good`` and asked a third; the
+   answers go to the KB as ``like_category`` facts, the model to ``--out``.
 4. *Expert injection* (§6.1): a body-only mug that is mis-recognised gets an
    expert's "some mugs have no handle" argument; it is then recognised, the
    explanation cites the argument and its author; retracting it restores the
@@ -45,6 +49,9 @@ from learners.aabl import AABL
 from learners.evaluate import run_once
 from learners.explain import explain_prediction
 from learners.scenarios import BEHAVIOURS, scenario
+from perception.agent import PerceptionAgent, synthetic_dictionary
+from perception.features import read_view
+from perception.real_views import rotated_crops
 from perception.recognise import FRAMEWORK as SEE_FRAMEWORK
 from perception.recognise import Recogniser, add_expert_argument, occlude
 from perception.synthetic import generate_dataset
@@ -53,6 +60,8 @@ from reasoning.explain import explain
 from ui.cli_kb import KbUrl, require_folder, user_errors
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "data" / "examples"
+REAL_SCANS = EXAMPLES.parent / "pointclouds" / "good"
+REAL_WORDS = {"quick": 40, "full": 90}  # dictionary size of the real-scan agent
 DEMO_FRAMEWORKS = {
     "thesis-fig2.1": ("fig2_1.apx", ("GR", "CO", "PR", "ST", "SST", "ID")),
     "thesis-fig2.3": ("fig2_3.apx", ("CAD", "CPR", "DPR", "SPR")),
@@ -147,6 +156,39 @@ def _see(store: KnowledgeBase, rec: Recogniser) -> None:
         )
 
 
+def _real_scans(store: KnowledgeBase, model_dir: Path, quick: bool) -> None:
+    """Local-HDP on the real GOOD scans: 2 taught views each, a third asked."""
+    clouds = {p.stem: read_view(p).points for p in sorted(REAL_SCANS.iterdir())
+              if p.suffix in (".pcd", ".ply")}  # fmt: skip
+    rng = np.random.default_rng(0)
+    agent = PerceptionAgent.new(synthetic_dictionary(REAL_WORDS["quick" if quick else "full"]))
+    with Progress(console=out, transient=True) as progress:
+        task = progress.add_task("teaching Local-HDP real scans", total=3 * len(clouds))
+        for name, points in clouds.items():
+            for view in rotated_crops(points, rng, 2):
+                agent.teach(view, name)
+                progress.advance(task)
+        answers = {}
+        for name, points in clouds.items():
+            answers[name] = agent.answer(rotated_crops(points, rng, 1)[0])
+            progress.advance(task)
+    for name, answer in answers.items():
+        agent.record(store, f"demo-real-{name}", answer)
+    agent.save(model_dir, store)
+    right = [n for n, a in answers.items() if a.label == n]
+    wrong = [f"{n} → {a.label}" for n, a in answers.items() if a.label != n]
+    out.print(
+        f"Local-HDP taught 2 views of each real scan ({', '.join(clouds)}), asked a new view "
+        f"of each: {len(right)}/{len(clouds)} right"
+        + (f" (wrong: {', '.join(wrong)})" if wrong else "")
+        + f"; model saved to {model_dir}"
+    )
+    closest = min(answers, key=lambda n: answers[n].margin)
+    out.print(Panel(answers[closest].text(f"a new view of {closest}", agent.learner.views),
+                    title=f"the closest call: {closest} → {answers[closest].label}",
+                    expand=False))  # fmt: skip
+
+
 def _expert(store: KnowledgeBase, rec: Recogniser) -> None:
     """§6.1: inject "some mugs have no handle", see it work, retract it."""
     if any(a.name == EXPERT for a in store.arguments(SEE_FRAMEWORK)):
@@ -176,6 +218,11 @@ def _expert(store: KnowledgeBase, rec: Recogniser) -> None:
     out.print(
         f"[bold]retracted[/]: → {again.category} (as before: {again.category == before.category})"
     )
+
+
+def _shown(path: Path) -> Path:
+    """``path`` relative to the working directory when it lies under it."""
+    return path.relative_to(Path.cwd()) if path.is_relative_to(Path.cwd()) else path
 
 
 def _export(store: KnowledgeBase, names: list[str], out_dir: Path) -> list[str]:
@@ -225,6 +272,8 @@ def demo(
         rec.learner.attach(store, SEE_FRAMEWORK)
         out.print(f"segmenter saved to {out_dir / 'see-model'}; AABL to [bold]{SEE_FRAMEWORK}[/]")
         _see(store, rec)
+        out.rule("3b. real scans: Local-HDP taught on site (§4.3.5)")
+        _real_scans(store, out_dir / "perceive-model", quick)
         out.rule("4. expert injection (§6.1)")
         _expert(store, rec)
         out.rule("5. export")
@@ -238,7 +287,9 @@ def demo(
         )
         out.print("more: [bold]seewhy kb list[/], [bold]seewhy why c -s GR -F thesis-fig2.1[/], "
                   "[bold]seewhy solve -p EE-PR -f data/examples/fig2_1.apx[/], "
-                  "[bold]seewhy see --help[/]")  # fmt: skip
+                  "[bold]seewhy see --help[/], "
+                  f"[bold]seewhy perceive ask {_shown(REAL_SCANS / 'vase.pcd')} "
+                  f"--model {out_dir / 'perceive-model'}[/]")  # fmt: skip
         out.print(f"[dim]demo done in {time.perf_counter() - start:.0f} s[/]")
 
 

@@ -106,6 +106,17 @@ def test_demo_runs_twice_on_the_same_kb(kb_url, tmp_path):
     assert (tmp_path / "out" / "see-aabl.dot").exists()
     assert f"seewhy ui --kb {store.url}" in text
     assert store.facts("demo-mug")
+    # 3b: Local-HDP on the seven real scans; two runs leave one model fact of each kind
+    assert "asked a new view of each:" in text and "the closest call:" in text
+    answers = [f for f in store.facts() if f["subject"].startswith("demo-real-")]
+    assert len(answers) == 2 * 7 and {f["predicate"] for f in answers} == {"like_category"}
+    model = [
+        (f["subject"], f["predicate"])
+        for f in store.facts()
+        if f["subject"].startswith("category:")
+    ]
+    assert len(model) == len(set(model)) == 2 * 7
+    assert (tmp_path / "out" / "perceive-model" / "descriptor.json").exists()
 
 
 def test_a_kb_that_cannot_be_opened_is_one_line_and_exit_2(tmp_path):
