@@ -46,7 +46,7 @@ def ui(
         bool, typer.Option("--headless", help="Do not open a browser window.")
     ] = False,
 ) -> None:
-    """Start the expert app (Graph, Why, Inject, History, Export, Regress) on the KB."""
+    """Start the expert app (Graph, Why, Inject, History, Export, Regress, See, Facts) on the KB."""
     with user_errors(), open_kb(kb) as store:
         url = store.url
     env = {**os.environ, "SEEWHY_KB": url}

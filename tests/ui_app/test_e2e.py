@@ -282,7 +282,8 @@ def test_imported_bipolar_framework_is_drawn(page, screenshots: Path, tmp_path: 
 def test_see_page_recognises_a_cloud_and_draws_its_parts(
     page, screenshots: Path, tmp_path: Path, seeded_kb_url: str
 ) -> None:
-    """Last in the module: it adds the ``see:aabl`` framework to the shared KB."""
+    """Late in the module: it adds the ``see:aabl`` framework and its facts to the
+    shared KB (the Facts test after it retracts one)."""
     from kb.store import KnowledgeBase
     from perception.io import write_pcd
     from perception.recognise import Recogniser
@@ -310,3 +311,25 @@ def test_see_page_recognises_a_cloud_and_draws_its_parts(
     texts = page.get_by_test_id("stMarkdown").all_inner_texts()
     assert any(f"{view.category}: it has " in t for t in texts), texts
     page.screenshot(path=screenshots / "see.png", full_page=True)
+
+
+def test_facts_page_retracts_the_recognition(page, seeded_kb_url: str) -> None:
+    """After the See page's test: its ``recognised_as`` fact, retracted in the browser."""
+    from kb.store import KnowledgeBase
+
+    with KnowledgeBase(seeded_kb_url) as kb:
+        answer = next(f for f in kb.facts() if f["predicate"] == "recognised_as")
+    _open(page, "Facts", "Facts")
+    for label, text in (("Subject, predicate or object contains", "recognised_as"),
+                        ("Why (kept in the change log)", "not what it is")):  # fmt: skip
+        box = page.get_by_label(label)
+        box.fill(text)
+        box.press("Enter")
+        _settled(page)
+    page.get_by_text("1 of ").wait_for()
+    page.get_by_role("button", name="Retract").click()
+    done = f"Retracted fact {answer['id']}"
+    page.get_by_test_id("stAlertContentSuccess").filter(has_text=done).wait_for()
+    with KnowledgeBase(seeded_kb_url) as kb:
+        assert answer["id"] not in {f["id"] for f in kb.facts()}
+        assert kb.transactions()[-1].note == "not what it is"

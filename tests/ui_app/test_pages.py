@@ -15,7 +15,7 @@ from kb import formats
 from kb.formats.document import ArgumentRecord, Document, RelationRecord
 from kb.store import KnowledgeBase
 from ui.app.graph_view import FULL_VIEW_LIMIT
-from ui.app.session import SELECT_KEY, SELECTED_KEY
+from ui.app.session import ACTOR_KEY, SELECT_KEY, SELECTED_KEY
 
 SUITES = Path(__file__).resolve().parents[1] / "regress"
 
@@ -288,6 +288,39 @@ def test_regress_upload_reports_failures_and_malformed_suites(open_page) -> None
     ).run()
     next(b for b in at.button if b.label == "Run").click().run()
     assert "bad.toml:1" in at.error[0].value
+
+
+# -- Facts -------------------------------------------------------------------------------
+
+
+def test_facts_filters_and_retracts_one_under_the_experts_name(
+    open_page, app_kb: KnowledgeBase
+) -> None:
+    app_kb.add_fact("vase", "like_category", "bowl", confidence=0.54)
+    app_kb.add_fact("bottle", "like_category", "bottle", confidence=0.65)
+    app_kb.add_fact("category:bowl", "taught_views", "2")
+    at = open_page("facts", {ACTOR_KEY: "dr-vase"})
+    assert "3 of 3 live facts shown" in texts(at.caption)
+    at.text_input(key="facts_filter").set_value("LIKE_cat").run()
+    assert "2 of 3 live facts shown" in texts(at.caption)
+    rows = at.dataframe[0].value.to_dict("records")
+    assert [(r["subject"], r["object"], r["confidence"]) for r in rows] == [
+        ("vase", "bowl", 0.54),
+        ("bottle", "bottle", 0.65),
+    ]
+    wrong = rows[0]["id"]
+    at.selectbox(key="facts_retract").set_value(wrong)
+    at.text_input(key="facts_note").set_value("it is a vase")
+    next(b for b in at.button if b.label == "Retract").click().run()
+    assert f"Retracted fact {wrong}" in at.success[0].value
+    assert "1 of 2 live facts shown" in texts(at.caption)
+    assert [f["subject"] for f in app_kb.facts()] == ["bottle", "category:bowl"]
+    last = app_kb.transactions()[-1]
+    assert (last.actor, last.source, last.note) == ("dr-vase", "expert", "it is a vase")
+    app_kb.undo(last.txid)
+    assert {f["subject"] for f in app_kb.facts()} == {"vase", "bottle", "category:bowl"}
+    at.text_input(key="facts_filter").set_value("no such thing").run()
+    assert "0 of 3 live facts shown" in texts(at.caption) and not at.dataframe
 
 
 def test_no_page_draws_a_stray_string() -> None:

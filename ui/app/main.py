@@ -23,6 +23,7 @@ PAGES = (
     ("export.py", "Export", ":material/swap_vert:"),
     ("regress.py", "Regress", ":material/checklist:"),
     ("see.py", "See", ":material/visibility:"),
+    ("facts.py", "Facts", ":material/fact_check:"),
 )
 
 st.set_page_config(page_title="seewhy", page_icon=":material/hub:", layout="wide")
