@@ -123,9 +123,9 @@ class PerceptionAgent:
         return Answer(dict(sorted(scores.items(), key=lambda kv: -kv[1])))
 
     def record(self, kb, object_id: str, answer: Answer) -> float | None:
-        """Record ``(object_id, like_category, label)`` in ``kb`` with the answer's
-        confidence, which it returns (None, and nothing recorded, when no category
-        is known)."""
+        """Record ``(object_id, like_category, label)`` in ``kb`` (a KB or one of its
+        transactions) with the answer's confidence, which it returns (None, and
+        nothing recorded, when no category is known)."""
         if answer.label is None:
             return None
         conf = answer.confidences[answer.label]

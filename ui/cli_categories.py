@@ -14,12 +14,14 @@ category with the per-word bound of every category and records
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Annotated
 
 import numpy as np
 import typer
 from rich.console import Console
+from rich.progress import Progress
 from rich.table import Table
 
 from kb.store import KnowledgeBase
@@ -55,7 +57,8 @@ def teach(
 
     A new category can be taught at any time; teaching the right label after a
     wrong answer is the correction of §4.3.5."""
-    if not label.strip():
+    label = label.strip()
+    if not label:
         raise typer.BadParameter("the label must not be empty", param_hint="LABEL")
     require_folder(model, "--model")
     with user_errors():
@@ -67,11 +70,18 @@ def teach(
             else:
                 out.print(f"new model: a {dictionary_size}-word dictionary from synthetic views")
                 agent = PerceptionAgent.new(synthetic_dictionary(dictionary_size, seed))
-            for _, points in views:
+            for _, points in _progress(views, f"teaching {label}"):
                 agent.teach(points, label)
             agent.save(model, store)
     known = ", ".join(f"{c} ({_views(n)})" for c, n in agent.learner.views.items())
     out.print(f"taught {label} {_views(len(views))}; the model in {model} knows {known}")
+
+
+def _progress(views: list[tuple[Path, np.ndarray]], what: str) -> Iterator[tuple[Path, np.ndarray]]:
+    """``views`` one by one, behind a progress bar (a view of 30,000 points takes
+    about half a second to describe)."""
+    with Progress(console=out, transient=True) as progress:
+        yield from progress.track(views, description=what)
 
 
 def _views(n: int) -> str:
@@ -99,12 +109,13 @@ def ask(
                 f"`seewhy perceive teach LABEL CLOUD… --model {model}`"
             )
         agent = PerceptionAgent.load(model)
-        with KnowledgeBase(kb) as store:
-            answers = []
-            for path, points in views:
-                answer = agent.answer(points)
-                agent.record(store, path.stem, answer)
-                answers.append((path, answer))
+        answers = [(path, agent.answer(points)) for path, points in _progress(views, "asking")]
+        with (
+            KnowledgeBase(kb) as store,
+            store.transaction(source="perception", note="seewhy perceive ask") as tx,
+        ):
+            for path, answer in answers:
+                agent.record(tx, path.stem, answer)
     taught = agent.learner.views
     for path, answer in answers:
         out.print(answer.text(path.name, taught), highlight=False)

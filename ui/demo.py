@@ -172,8 +172,9 @@ def _real_scans(store: KnowledgeBase, model_dir: Path, quick: bool) -> None:
         for name, points in clouds.items():
             answers[name] = agent.answer(rotated_crops(points, rng, 1)[0])
             progress.advance(task)
-    for name, answer in answers.items():
-        agent.record(store, f"demo-real-{name}", answer)
+    with store.transaction(source="perception", note="demo: real scans asked") as tx:
+        for name, answer in answers.items():
+            agent.record(tx, f"demo-real-{name}", answer)
     agent.save(model_dir, store)
     right = [n for n, a in answers.items() if a.label == n]
     wrong = [f"{n} → {a.label}" for n, a in answers.items() if a.label != n]

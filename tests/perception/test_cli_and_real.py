@@ -157,6 +157,9 @@ def test_recognition_demo_on_real_good_clouds(good_dir, tmp_path):
         assert f"{a['object']}.pcd: {a['label']} (confidence" in " ".join(res.output.split())
     with KnowledgeBase(kb_url) as kb:
         facts = kb.facts()
+        asked_in = {e.txid for e in kb.history() if e.op == "add_fact"
+                    and e.after["predicate"] == "like_category"}  # fmt: skip
+    assert len(asked_in) == 1  # one ask, one transaction
     recorded = {f["subject"]: (f["object"], f["confidence"]) for f in facts
                 if f["predicate"] == "like_category"}  # fmt: skip
     assert recorded == {a["object"]: (a["label"], pytest.approx(a["confidence"])) for a in answers}
