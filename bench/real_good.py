@@ -8,10 +8,13 @@ taught before any view is asked. Methods, on the same views:
 
 * ``local_hdp_synthetic`` — the command line's agent: Local-HDP over a dictionary
   of synthetic views (:func:`perception.agent.synthetic_dictionary`), fixed
-  before anything is taught;
+  before anything is taught (what :class:`perception.agent.PerceptionAgent`
+  computes, without its describing each view once per method);
 * ``local_hdp_taught`` — Local-HDP over a dictionary of the taught views
   themselves (the thesis's §4.3.3 pool is the training data), same size;
-* ``good_nn`` — GOOD + nearest neighbour (χ²), the issue's instance-based peer.
+* ``bow_nn`` — the same bags of words as ``local_hdp_synthetic``, nearest
+  neighbour (χ²): the peer that leads offline on the synthetic set;
+* ``good_nn`` — GOOD + nearest neighbour (χ²).
 
     .venv/bin/python bench/real_good.py --json bench/real_good.json
 """
@@ -25,48 +28,54 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
+from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
 _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
-from perception.agent import PerceptionAgent, synthetic_dictionary  # noqa: E402
-from perception.bow import build_dictionary  # noqa: E402
+from perception.agent import synthetic_dictionary  # noqa: E402
+from perception.bow import Dictionary, build_dictionary  # noqa: E402
 from perception.features import Features, view_good, view_spin_images  # noqa: E402
 from perception.io import read_cloud  # noqa: E402
+from perception.local_hdp import LocalHDP  # noqa: E402
 from perception.peers import NearestNeighbour  # noqa: E402
 from perception.real_views import rotated_crops  # noqa: E402
-from ui.cli_perceive import out  # noqa: E402
 
 GOOD = _HERE.parent / "data" / "pointclouds" / "good"
 REFERENCE = "local_hdp_synthetic"
+out = Console(width=120)
 
 
-def one_draw(clouds: dict[str, np.ndarray], seed: int, args, synthetic) -> dict:
-    """Accuracy of every method on one draw of taught and asked views."""
+def one_draw(clouds: dict[str, np.ndarray], seed: int, args, synthetic: Dictionary) -> dict:
+    """Accuracy of every method on one draw of taught and asked views (each view's
+    spin images and GOOD descriptor computed once, then encoded per dictionary)."""
     rng = np.random.default_rng(seed)
     keep = (args.keep, 1.0)
     taught = {n: rotated_crops(p, rng, args.taught, keep) for n, p in clouds.items()}
     asked = {n: rotated_crops(p, rng, 3, keep) for n, p in clouds.items()}
-    words = args.dictionary_size
-    spins = [view_spin_images(v) for vs in taught.values() for v in vs]
-    agents = {
-        REFERENCE: PerceptionAgent.new(synthetic),
-        "local_hdp_taught": PerceptionAgent.new(build_dictionary(spins, words, fraction=1.0)),
+    described = {
+        stage: [(n, view_spin_images(v), view_good(v)) for n, vs in views.items() for v in vs]
+        for stage, views in (("taught", taught), ("asked", asked))
     }
-    nn = NearestNeighbour("good")
-    for name, views in taught.items():
-        for v in views:
-            for agent in agents.values():
-                agent.teach(v, name)
-            nn.teach(Features(np.zeros(0), view_good(v)), name)
-    answers: dict[str, list[tuple[str, str]]] = {m: [] for m in [*agents, "good_nn"]}
-    for name, views in asked.items():
-        for v in views:
-            for method, agent in agents.items():
-                answers[method].append((name, agent.ask(v)[0]))
-            answers["good_nn"].append((name, nn.ask(Features(np.zeros(0), view_good(v)))[0]))
+    own = build_dictionary([s for _, s, _ in described["taught"]], args.dictionary_size,
+                           fraction=1.0)  # fmt: skip
+    methods = {  # name: (learner, dictionary of its bag of words)
+        REFERENCE: (LocalHDP(synthetic.size), synthetic),
+        "local_hdp_taught": (LocalHDP(own.size), own),
+        "bow_nn": (NearestNeighbour("bow"), synthetic),
+        "good_nn": (NearestNeighbour("good"), synthetic),
+    }
+    answers: dict[str, list[tuple[str, str]]] = {m: [] for m in methods}
+    for stage in ("taught", "asked"):
+        for name, spins, good in described[stage]:
+            for method, (learner, dictionary) in methods.items():
+                x = Features(dictionary.encode(spins), good)
+                if stage == "taught":
+                    learner.teach(x, name)
+                else:
+                    answers[method].append((name, learner.ask(x)[0]))
     return {
         m: {
             "accuracy": float(np.mean([t == a for t, a in pairs])),

@@ -234,7 +234,7 @@ def test_real_good_bench_writes_every_method(tmp_path):
     subprocess.run([sys.executable, str(bench), *args], check=True, capture_output=True)
     doc = json.loads(out.read_text())
     assert len(doc["objects"]) == 7 and doc["setup"]["taught"] == 1
-    for method in ("local_hdp_synthetic", "local_hdp_taught", "good_nn"):
+    for method in ("local_hdp_synthetic", "local_hdp_taught", "bow_nn", "good_nn"):
         draw = doc["draws"]["0"][method]
         assert draw["accuracy"] == pytest.approx(1 - len(draw["errors"]) / 21)
         assert doc["summary"][method]["accuracy"] == draw["accuracy"]
