@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -135,27 +136,32 @@ class PerceptionAgent:
         return conf
 
     def save(self, directory: str | Path, kb=None) -> None:
-        """Write the agent into ``directory`` (replaced whole: written next to it, then
-        swapped in) and, given ``kb``, its categories' facts in one transaction: a
-        ``MODEL_FACTS`` fact whose value changed is retracted and the new one added.
+        """Write the agent into ``directory`` and, given ``kb``, its categories' facts
+        in one transaction: a ``MODEL_FACTS`` fact whose value changed is retracted
+        and the new one added.
+
+        The directory is replaced whole: the agent is written into a fresh folder
+        beside it, then swapped in, so a failed save leaves the old one.
 
         A directory that holds anything but a saved agent is refused
         (:class:`FileExistsError`), so that nothing else is ever replaced."""
         directory = Path(directory).resolve()
         self.check_target(directory)
-        staging = directory.with_name(directory.name + ".saving")
-        shutil.rmtree(staging, ignore_errors=True)
-        names = self.learner.save(staging)
-        np.save(staging / "dictionary.npy", self.dictionary.words)
-        (staging / "descriptor.json").write_text(json.dumps(asdict(self.config)))
-        if directory.exists():
-            retired = directory.with_name(directory.name + ".replaced")
-            shutil.rmtree(retired, ignore_errors=True)
-            directory.rename(retired)
-            staging.rename(directory)
-            shutil.rmtree(retired)
-        else:
-            staging.rename(directory)
+        directory.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f"{directory.name}.saving-", dir=directory.parent))
+        try:
+            names = self.learner.save(staging)
+            np.save(staging / "dictionary.npy", self.dictionary.words)
+            (staging / "descriptor.json").write_text(json.dumps(asdict(self.config)))
+            if directory.exists():
+                retired = staging.with_name(staging.name.replace(".saving-", ".replaced-"))
+                directory.rename(retired)
+                staging.rename(directory)
+                shutil.rmtree(retired)
+            else:
+                staging.rename(directory)
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)
         if kb is not None:
             self._record(kb, {label: directory / path.name for label, path in names.items()})
 

@@ -77,3 +77,21 @@ def test_answer_ranks_and_normalises_the_bounds(bounds):
         assert answer.margin is None and "only category taught" in answer.text("x", {"c0": 2})
     else:
         assert answer.margin == pytest.approx(sorted(bounds)[-1] - sorted(bounds)[-2])
+
+
+def test_a_failed_save_leaves_the_saved_agent_and_no_staging(
+    tmp_path, views, dictionary, monkeypatch
+):
+    agent = PerceptionAgent.new(dictionary)
+    agent.teach(views[0].points, "mug")
+    agent.save(tmp_path / "model")
+    agent.teach(views[8].points, "bottle")
+
+    def full_disk(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr("perception.agent.np.save", full_disk)
+    with pytest.raises(OSError, match="No space left"):
+        agent.save(tmp_path / "model")
+    assert PerceptionAgent.load(tmp_path / "model").learner.views == {"mug": 1}
+    assert [p.name for p in tmp_path.iterdir()] == ["model"]
