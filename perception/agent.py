@@ -102,25 +102,28 @@ class PerceptionAgent:
     def new(cls, dictionary: Dictionary, config: DescriptorConfig | None = None) -> PerceptionAgent:
         return cls(dictionary, LocalHDP(dictionary.size), config or DescriptorConfig())
 
-    def features(self, points: np.ndarray) -> Features:
-        bow = self.dictionary.encode(view_spin_images(points, self.config))
+    def features(self, points: np.ndarray, normals: np.ndarray | None = None) -> Features:
+        """The view's bag of words; ``normals``: the cloud's own, else estimated."""
+        bow = self.dictionary.encode(view_spin_images(points, self.config, normals))
         return Features(bow, np.zeros(0))
 
-    def teach(self, points: np.ndarray, label: str) -> None:
+    def teach(self, points: np.ndarray, label: str, normals: np.ndarray | None = None) -> None:
         """Teach: the view belongs to ``label`` (a new category is created when unknown)."""
-        self.learner.teach(self.features(points), label)
+        self.learner.teach(self.features(points, normals), label)
 
-    def correct(self, points: np.ndarray, label: str) -> None:
+    def correct(self, points: np.ndarray, label: str, normals: np.ndarray | None = None) -> None:
         """Corrective feedback after a wrong answer: update ``label``'s model with the view."""
-        self.learner.correct(self.features(points), label)
+        self.learner.correct(self.features(points, normals), label)
 
-    def ask(self, points: np.ndarray) -> tuple[str | None, dict[str, float]]:
+    def ask(
+        self, points: np.ndarray, normals: np.ndarray | None = None
+    ) -> tuple[str | None, dict[str, float]]:
         """The most likely category and the per-word bound of every category."""
-        return self.learner.ask(self.features(points))
+        return self.learner.ask(self.features(points, normals))
 
-    def answer(self, points: np.ndarray) -> Answer:
+    def answer(self, points: np.ndarray, normals: np.ndarray | None = None) -> Answer:
         """:meth:`ask` as an :class:`Answer` (categories ranked, confidences, margin)."""
-        scores = self.ask(points)[1]
+        scores = self.ask(points, normals)[1]
         return Answer(dict(sorted(scores.items(), key=lambda kv: -kv[1])))
 
     def record(self, kb, object_id: str, answer: Answer) -> float | None:

@@ -18,7 +18,6 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Annotated
 
-import numpy as np
 import typer
 from rich.console import Console
 from rich.progress import Progress
@@ -27,6 +26,7 @@ from rich.table import Table
 from kb.store import KnowledgeBase
 from perception.agent import Answer, PerceptionAgent, synthetic_dictionary
 from perception.features import read_view
+from perception.io import Cloud
 from ui.cli_kb import require_directory, require_folder, user_errors
 from ui.cli_learn import KbUrl
 
@@ -37,10 +37,10 @@ ModelDir = Annotated[
 Clouds = Annotated[list[Path], typer.Argument(help="Point clouds (PCD, PLY, XYZ).")]
 
 
-def _read_all(clouds: list[Path]) -> list[tuple[Path, np.ndarray]]:
-    """Every cloud's points, read (and refused if too small) before anything is
-    taught or written."""
-    return [(path, read_view(path).points) for path in clouds]
+def _read_all(clouds: list[Path]) -> list[tuple[Path, Cloud]]:
+    """Every cloud, read (and refused if too small) before anything is taught or
+    written; a file's own normals are used, else they are estimated."""
+    return [(path, read_view(path)) for path in clouds]
 
 
 def teach(
@@ -56,7 +56,8 @@ def teach(
     """Teach LABEL with each cloud and save the model and its KB facts.
 
     A new category can be taught at any time; teaching the right label after a
-    wrong answer is the correction of §4.3.5."""
+    wrong answer is the correction of §4.3.5. A file's own surface normals are
+    used (PCD normal_x.., PLY nx..), else they are estimated."""
     label = label.strip()
     if not label:
         raise typer.BadParameter("the label must not be empty", param_hint="LABEL")
@@ -70,14 +71,14 @@ def teach(
             else:
                 out.print(f"new model: a {dictionary_size}-word dictionary from synthetic views")
                 agent = PerceptionAgent.new(synthetic_dictionary(dictionary_size, seed))
-            for _, points in _progress(views, f"teaching {label}"):
-                agent.teach(points, label)
+            for _, cloud in _progress(views, f"teaching {label}"):
+                agent.teach(cloud.points, label, cloud.normals)
             agent.save(model, store)
     known = ", ".join(f"{c} ({_views(n)})" for c, n in agent.learner.views.items())
     out.print(f"taught {label} {_views(len(views))}; the model in {model} knows {known}")
 
 
-def _progress(views: list[tuple[Path, np.ndarray]], what: str) -> Iterator[tuple[Path, np.ndarray]]:
+def _progress(views: list[tuple[Path, Cloud]], what: str) -> Iterator[tuple[Path, Cloud]]:
     """``views`` one by one, behind a progress bar (a view of 30,000 points takes
     about half a second to describe)."""
     with Progress(console=out, transient=True) as progress:
@@ -109,7 +110,10 @@ def ask(
                 f"`seewhy perceive teach LABEL CLOUD… --model {model}`"
             )
         agent = PerceptionAgent.load(model)
-        answers = [(path, agent.answer(points)) for path, points in _progress(views, "asking")]
+        answers = [
+            (path, agent.answer(cloud.points, cloud.normals))
+            for path, cloud in _progress(views, "asking")
+        ]
         with (
             KnowledgeBase(kb) as store,
             store.transaction(source="perception", note="seewhy perceive ask") as tx,

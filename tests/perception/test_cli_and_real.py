@@ -238,3 +238,28 @@ def test_real_good_bench_writes_every_method(tmp_path):
         draw = doc["draws"]["0"][method]
         assert draw["accuracy"] == pytest.approx(1 - len(draw["errors"]) / 21)
         assert doc["summary"][method]["accuracy"] == draw["accuracy"]
+
+
+def test_perceive_uses_a_files_own_normals(tmp_path):
+    """Whole synthetic models written with their surface normals: ``ask`` scores
+    them with those normals, as the API does given them, not with estimated ones."""
+    from perception.synthetic import generate_complete
+
+    common = ["--model", str(tmp_path / "model"), "--kb", f"sqlite:///{tmp_path / 'kb.db'}"]
+    models = generate_complete(["mug", "bottle"], per_category=2, samples=1, seed=4)
+    for i, m in enumerate(models):
+        write_pcd(tmp_path / f"{i}.pcd", m.points, normals=m.normals)
+    for i, m in enumerate(models[:-1]):
+        res = runner.invoke(app, ["perceive", "teach", m.category, str(tmp_path / f"{i}.pcd"),
+                                  *common, "--dictionary-size", "20"])  # fmt: skip
+        assert res.exit_code == 0, res.output
+    asked = tmp_path / f"{len(models) - 1}.pcd"
+    res = runner.invoke(
+        app, ["perceive", "ask", str(asked), *common, "--json", str(tmp_path / "a.json")]
+    )
+    assert res.exit_code == 0, res.output
+    scores = json.loads((tmp_path / "a.json").read_text())[0]["scores"]
+    agent = PerceptionAgent.load(tmp_path / "model")
+    last = models[-1]
+    assert scores == agent.answer(last.points, last.normals).scores
+    assert scores != agent.answer(last.points).scores
