@@ -884,6 +884,10 @@ class KnowledgeBase:
         meta.setdefault("source", rest.get("provenance", "perception"))
         return self._write("add_fact", (subject, predicate, obj), rest, **meta)
 
+    def retract_fact(self, fact_id: int, **meta: Any) -> int:
+        """Soft-delete the live fact ``fact_id``; returns the txid."""
+        return self._write("retract_fact", (fact_id,), {}, **meta)
+
     def import_document(self, doc: Document, framework: str | None = None, **meta: Any) -> int:
         """Bulk-import ``doc`` in one transaction (all or nothing); returns the txid."""
         meta.setdefault("source", "import")

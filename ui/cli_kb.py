@@ -21,7 +21,9 @@ from reasoning.framework import FrameworkError
 
 app = typer.Typer(no_args_is_help=True)
 add_app = typer.Typer(no_args_is_help=True, help="Add an argument, attack or support.")
-retract_app = typer.Typer(no_args_is_help=True, help="Retract an argument, attack or support.")
+retract_app = typer.Typer(
+    no_args_is_help=True, help="Retract an argument, attack, support or fact."
+)
 app.add_typer(add_app, name="add")
 app.add_typer(retract_app, name="retract")
 
@@ -213,6 +215,19 @@ def retract_argument(
             framework, name, actor=actor, note=note, expected_revision=expected_revision
         )
         out.print(f"retracted argument {name!r} from {framework} (revision {txid})")
+
+
+@retract_app.command("fact")
+def retract_fact(
+    fact_id: Annotated[int, typer.Argument(help="The fact's id (seewhy kb facts).")],
+    kb: KbUrl = None,
+    actor: Actor = None,
+    note: Note = None,
+) -> None:
+    """Retract a fact, e.g. a wrong perception answer (soft delete; kb undo restores it)."""
+    with user_errors(), open_kb(kb) as store:
+        txid = store.retract_fact(fact_id, actor=actor, note=note)
+        out.print(f"retracted fact {fact_id} (transaction {txid})")
 
 
 @app.command("list")

@@ -123,3 +123,25 @@ def test_a_kb_that_cannot_be_opened_is_one_line_and_exit_2(tmp_path):
     res = kb_cmd(f"sqlite:///{tmp_path / 'no' / 'such' / 'kb.db'}", "list")
     assert res.exit_code == 2
     assert "error: cannot open the KB sqlite:///" in res.output and "Traceback" not in res.output
+
+
+def test_facts_are_listed_retracted_and_restored(kb_url):
+    store = KnowledgeBase(kb_url)
+    store.add_fact("vase", "like_category", "bowl", confidence=0.54)
+    store.add_fact("bottle", "like_category", "bottle", confidence=0.65)
+    (fact,) = store.facts("vase")
+    table = " ".join(kb_cmd(kb_url, "facts").stdout.split())
+    assert "vase like_category bowl 0.540 perception" in table and "bottle" in table
+    only = json.loads(kb_cmd(kb_url, "facts", "--subject", "vase", "--json").stdout)
+    assert [(f["id"], f["object"]) for f in only] == [(fact["id"], "bowl")]
+    res = kb_cmd(
+        kb_url, "retract", "fact", str(fact["id"]), "--actor", "dr-vase", "--note", "a vase"
+    )
+    assert res.exit_code == 0 and f"retracted fact {fact['id']}" in res.stdout, res.output
+    assert store.facts("vase") == []
+    last = store.transactions()[-1]
+    assert (last.actor, last.note, last.source) == ("dr-vase", "a vase", "expert")
+    again = kb_cmd(kb_url, "retract", "fact", str(fact["id"]))
+    assert again.exit_code == 2 and f"no live fact with id {fact['id']}" in again.output
+    assert kb_cmd(kb_url, "undo", str(last.txid)).exit_code == 0
+    assert [f["object"] for f in store.facts("vase")] == ["bowl"]

@@ -24,13 +24,6 @@ def matching(facts: list[dict], text: str) -> list[dict]:
     return [f for f in facts if not needle or any(needle in f[k].lower() for k in fields)]
 
 
-def retract(fact_id: int, note: str) -> int:
-    """Retract fact ``fact_id`` in one transaction under the expert's name; its txid."""
-    with session.kb().transaction(actor=session.actor(), source="expert", note=note) as tx:
-        tx.retract_fact(fact_id)
-        return tx.txid
-
-
 def render() -> None:
     """Draw the page."""
     st.title("Facts")
@@ -55,7 +48,9 @@ def render() -> None:
     note = st.text_input("Why (kept in the change log)", key="facts_note")
     if st.button("Retract", key="facts_retract_button"):
         with session.refusals():
-            txid = retract(chosen, note or "retracted on the Facts page")
+            txid = session.kb().retract_fact(
+                chosen, actor=session.actor(), note=note or "retracted on the Facts page"
+            )
             session.flash(f"Retracted fact {chosen} (transaction {txid}; `seewhy kb undo {txid}`).")
             st.rerun()
 
