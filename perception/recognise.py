@@ -40,6 +40,10 @@ from perception.sdtbp import belief_propagation, knn_graph
 from perception.synthetic import View
 
 FRAMEWORK = "see:aabl"
+RECOGNISED = "recognised_as"
+"""Predicate of a recognition's answer (``o recognised_as mug``)."""
+LOOKS_LIKE = "looks_like"
+"""Predicate of the object-level look AABL was given (``o looks_like mug``)."""
 """KB framework that holds the recogniser's AABL model."""
 
 
@@ -359,18 +363,22 @@ class Recogniser:
         object_id: str = "o",
         normals: np.ndarray | None = None,
     ) -> Seen:
-        """Segment, write part facts to ``kb`` (when given), predict and explain;
+        """Segment, write part facts to ``kb`` (when given, in one transaction:
+        the parts, the object-level look and the answer), predict and explain;
         ``normals``: the cloud's own surface normals, if it has them."""
         x, facts, (own, scores) = self.observe(points, normals)
         expl = explain_prediction(self.learner, x)
         text = explanation_text(expl, scores)
         if kb is not None:
             text += "".join(f"; {c}" for c in expert_citations(kb, x, expl.prediction))
-            for f in facts:
-                kb.add_fact(object_id, "has_part", f.part, confidence=f.share)
-                kb.add_fact(f"{object_id}/{f.part}", "like", f.like, confidence=f.confidence)
-            if expl.prediction is not None:
-                kb.add_fact(object_id, "recognised_as", expl.prediction)
+            with kb.transaction(source="perception", note=f"seen: {object_id}") as tx:
+                for f in facts:
+                    tx.add_fact(object_id, "has_part", f.part, confidence=f.share)
+                    tx.add_fact(f"{object_id}/{f.part}", "like", f.like, confidence=f.confidence)
+                if "like" in x:
+                    tx.add_fact(object_id, LOOKS_LIKE, x["like"])
+                if expl.prediction is not None:
+                    tx.add_fact(object_id, RECOGNISED, expl.prediction)
         return Seen(expl.prediction, facts, x, expl, text, own, scores)
 
     def save(self, directory: str | Path, kb) -> None:

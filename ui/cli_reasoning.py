@@ -29,7 +29,9 @@ out = Console()
 
 
 def why(
-    argument: Annotated[str, typer.Argument(help="The argument to explain.")],
+    argument: Annotated[
+        str, typer.Argument(help="The argument to explain (with --object: the object).")
+    ],
     semantics: Annotated[str, typer.Option("--semantics", "-s", help="GR, CO, PR or ST.")] = "GR",
     mode: Annotated[str, typer.Option(help="credulous or skeptical.")] = "credulous",
     file: Annotated[Path | None, typer.Option("-f", "--file", help="Framework file.")] = None,
@@ -48,8 +50,21 @@ def why(
     ] = None,
     engine: EngineOption = "native",
     as_json: Annotated[bool, typer.Option("--json", help="Print the explanation as JSON.")] = False,
+    recognised: Annotated[
+        bool,
+        typer.Option(
+            "--object",
+            help="ARG is an object recognised earlier (seewhy see / perceive ask): explain "
+            "its recorded category with the KB's arguments now.",
+        ),
+    ] = False,
 ) -> None:
-    """Explain why ARG is (not) accepted, with a certificate a verifier can check."""
+    """Explain why ARG is (not) accepted, with a certificate a verifier can check.
+
+    With --object, why the recognised object ARG is what the KB recorded."""
+    if recognised:
+        _why_object(argument, kb, as_json, file is not None or framework is not None)
+        return
     with bad_input("seewhy why"):
         check_choice(mode, tuple(sorted(MODES)), "mode")
         check_choice(engine, ENGINES, "engine")
@@ -64,6 +79,26 @@ def why(
     style = "green" if explanation.accepted else "red"
     title = Text(f"why {argument} ({explanation.semantics}, {mode})", style=style)
     out.print(Panel(Text(explanation.to_text()), title=title, expand=False))
+
+
+def _why_object(name: str, url: str | None, as_json: bool, framework_given: bool) -> None:
+    """``seewhy why NAME --object``: :func:`perception.recorded.explain_recorded`."""
+    from kb.store import KnowledgeBase
+    from perception.recorded import explain_recorded
+
+    with bad_input("seewhy why"):
+        if framework_given:
+            raise BadInput("--object explains a recognised object of the KB; it takes no -f or -F")
+        with KnowledgeBase(url) as kb:
+            explained = explain_recorded(kb, name)
+    if as_json:
+        typer.echo(json.dumps(explained.to_dict(), indent=2))
+        return
+    lines = [explained.text]
+    if explained.recognition is not None:
+        lines.append(f"parts recorded: {explained.recognition.parts_text() or 'none'}")
+    title = f"why {name} is a {explained.recorded} ({explained.method}, as the KB stands now)"
+    out.print(Panel(Text("\n".join(lines)), title=title, expand=False))
 
 
 def _framework(

@@ -171,6 +171,15 @@ def test_recognition_demo_on_real_good_clouds(good_dir, tmp_path):
     )
     views = {f["subject"]: f["object"] for f in facts if f["predicate"] == "taught_views"}
     assert views == {f"category:{n}": "3" for n in names}
+    first = answers[0]
+    res = runner.invoke(app, ["why", first["object"], "--object", "--kb", kb_url, "--json"])
+    recalled = json.loads(res.output)
+    assert (recalled["recorded"], recalled["method"]) == (first["label"], "Local-HDP")
+    assert f"(confidence {first['confidence']:.2f})" in recalled["text"]
+    res = runner.invoke(app, ["why", "nosuch", "--object", "--kb", kb_url])
+    assert res.exit_code == 2 and "no recognition of 'nosuch' in the KB; recognised: " in res.output
+    res = runner.invoke(app, ["why", first["object"], "--object", "-F", "x", "--kb", kb_url])
+    assert res.exit_code == 2 and "takes no -f or -F" in res.output
 
 
 def test_perceive_teach_again_rewrites_only_the_changed_facts(tmp_path, good_dir):

@@ -140,8 +140,14 @@ def test_see_writes_facts_and_explains(recogniser: Recogniser, tmp_path) -> None
     assert seen.text.startswith("bottle: it has a ")
     assert "like a bottle" in seen.text
     recorded = {(f["predicate"], f["object"]) for f in facts}
-    assert ("recognised_as", "bottle") in recorded
+    assert ("recognised_as", "bottle") in recorded and (
+        "looks_like",
+        seen.features["like"],
+    ) in recorded
     assert {("has_part", f.part) for f in seen.facts} <= recorded
+    with KnowledgeBase(f"sqlite:///{tmp_path / 'kb.db'}") as kb:
+        written_in = {e.txid for e in kb.history() if e.op == "add_fact"}
+    assert len(written_in) == 1  # one recognition, one transaction
 
 
 def test_cli_train_then_see(tmp_path) -> None:
@@ -223,6 +229,16 @@ def test_expert_argument_recognises_a_mug_without_handle_and_retracts(tmp_path) 
         )  # fmt: skip
         attacked = {r.dst for r in kb.relations(FRAMEWORK) if r.src == "mugs_without_handle"}
         assert attacked == set(premises)  # the learned supporters it overrules
+        # Asked again from the KB alone (the cloud is not seen again): the stored parts
+        # rebuild the same instance, and the arguments now make it a mug.
+        url = f"sqlite:///{tmp_path / 'kb.db'}"
+        res = CliRunner().invoke(app, ["why", "o2", "--object", "--kb", url, "--json"])
+        assert res.exit_code == 0, res.output
+        recalled = json.loads(res.output)
+        assert recalled["instance"] == before.features
+        assert (recalled["recorded"], recalled["now"]) == ("cup", "mug")
+        assert "expert argument 'some mugs have no handle' by alice" in recalled["text"]
+        assert "recorded as cup; the KB's arguments have changed since" in recalled["text"]
         after = loaded.see(body, kb, "o2")
         assert after.category == "mug"
         assert "expert argument 'some mugs have no handle' by alice" in after.text
@@ -230,6 +246,10 @@ def test_expert_argument_recognises_a_mug_without_handle_and_retracts(tmp_path) 
         again = loaded.see(body, kb, "o2")
     assert again.category == "cup"
     assert "expert argument" not in again.text
+    res = CliRunner().invoke(app, ["why", "o2", "--object", "--kb", url])
+    text = " ".join(res.output.replace("│", " ").split())
+    assert res.exit_code == 0 and "why o2 is a cup (parts + AABL" in text, text
+    assert "changed since" not in text and "parts recorded: body like a cup" in text
 
 
 @pytest.mark.parametrize(

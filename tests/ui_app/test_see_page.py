@@ -202,6 +202,8 @@ def test_recognised_before_lists_an_earlier_object_with_its_parts(
     assert list(rows["category"]) == [seen.category]
     for f in seen.facts:
         assert f"{f.part} like a {f.like} (share {f.share:.2f}" in rows["parts"].iloc[0]
+    at.selectbox(key="see_recall").set_value("earlier").run()
+    assert texts(at.info).startswith(f"{seen.category}: it has ")
 
 
 def test_recognised_before_keeps_only_the_latest_recognition_of_an_object() -> None:

@@ -5,7 +5,8 @@ Pick a trained model (the segmenter directory of ``seewhy see-train`` or
 cloud (a PCD / PLY / XYZ path or an uploaded file); *Recognise* segments it,
 writes its part facts and category to the KB, and shows the category, the
 explanation, the part facts, the category scores and a picture of the parts.
-*Recognised before* lists the objects of the KB with a ``recognised_as`` fact.
+*Recognised before* lists the objects of the KB with a ``recognised_as`` fact
+(:func:`perception.recorded.recognitions`).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from kb.errors import KBError, NotFoundError
 from perception.features import read_view
 from perception.io_checks import CloudFormatError
 from perception.recognise import FRAMEWORK, Recogniser, Seen
+from perception.recorded import explain_recorded, recognitions
 from perception.render import recognised, render_segmentations
 from ui.app import session
 
@@ -32,7 +34,6 @@ MODEL_ENV = "SEEWHY_SEE_MODEL"
 DEFAULT_MODEL = "see-model"  # as `seewhy see --model`; `seewhy demo` saves into <out>/see-model
 SUFFIXES = ("pcd", "ply", "xyz")
 MIN_POINTS = 10  # the fewest points a cloud must have to be segmented
-RECOGNISED = "recognised_as"
 
 
 def default_model() -> str:
@@ -181,39 +182,12 @@ def show(cloud: Cloud, object_id: str, seen: Seen) -> None:
 
 
 def recognised_before(facts: list[dict]) -> list[dict]:
-    """One row per object with a ``recognised_as`` fact: its latest category and the
-    part facts written by that recognition (the facts after its previous one)."""
-    latest: dict[str, dict] = {}
-    previous: dict[str, int] = {}
-    for f in facts:
-        if f["predicate"] == RECOGNISED:
-            if f["subject"] in latest:
-                previous[f["subject"]] = latest[f["subject"]]["id"]
-            latest[f["subject"]] = f
-    rows = []
-    for obj, last in latest.items():
-        after, upto = previous.get(obj, 0), last["id"]
-        window = [f for f in facts if after < f["id"] < upto]
-        shares = {
-            f["object"]: f["confidence"]
-            for f in window
-            if f["subject"] == obj and f["predicate"] == "has_part"
-        }
-        likes = {
-            f["subject"].removeprefix(f"{obj}/"): f
-            for f in window
-            if f["subject"].startswith(f"{obj}/") and f["predicate"] == "like"
-        }
-        parts = []
-        for part, share in shares.items():
-            like = likes.get(part)
-            text = f"{part} like a {like['object']}" if like else part
-            numbers = [f"share {share:.2f}"] if share is not None else []
-            if like and like["confidence"] is not None:
-                numbers.append(f"confidence {like['confidence']:.2f}")
-            parts.append(f"{text} ({', '.join(numbers)})" if numbers else text)
-        rows.append({"object": obj, "category": last["object"], "parts": "; ".join(parts)})
-    return rows
+    """One row per recognised object: its latest category and the part facts written
+    by that recognition (:func:`perception.recorded.recognitions`)."""
+    return [
+        {"object": obj, "category": rec.category, "parts": rec.parts_text()}
+        for obj, rec in recognitions(facts).items()
+    ]
 
 
 def render() -> None:
@@ -257,6 +231,11 @@ def render() -> None:
     rows = recognised_before(session.kb().facts())
     if rows:
         st.dataframe(rows, hide_index=True, width="stretch")
+        again = st.selectbox("Why is it that, as the KB stands now?", [r["object"] for r in rows],
+                             index=None, key="see_recall")  # fmt: skip
+        if again is not None:
+            with session.refusals():
+                st.info(explain_recorded(session.kb(), again).text, icon=":material/help:")
     else:
         st.caption("No object of this KB has been recognised yet.")
 

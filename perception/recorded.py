@@ -1,0 +1,152 @@
+"""What the KB remembers of each recognition, and why its answer holds now.
+
+``seewhy see`` (:meth:`perception.recognise.Recogniser.see`) writes, in one
+transaction, the part facts of a cloud (``o has_part handle``, ``o/handle like
+mug``), the object-level look (``o looks_like mug``) and the answer (``o
+recognised_as mug``); ``seewhy perceive ask`` writes ``o like_category bowl``.
+:func:`recognitions` reads back each object's latest recognition from those
+facts; :func:`explain_recorded` rebuilds its AABL instance (§6.5.3: the part
+facts are AABL's features) and explains it with the arguments the KB holds
+*now*, so an expert's argument added since (§6.1) shows in the answer without
+the cloud being seen again. A Local-HDP answer is explained by what was
+recorded: the per-word bounds behind it are not stored.
+
+The facts of a recognition are the object's facts after its previous
+``recognised_as`` fact up to this one (ids grow with time).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from kb.errors import NotFoundError
+from learners.aabl import AABL
+from learners.explain import PredictionExplanation, explain_prediction
+from perception.recognise import (
+    FRAMEWORK,
+    LOOKS_LIKE,
+    RECOGNISED,
+    PartFact,
+    expert_citations,
+    explanation_text,
+    features,
+)
+
+LIKE_CATEGORY = "like_category"
+
+
+@dataclass(frozen=True)
+class Recognition:
+    """One object's latest recognition as the KB recorded it."""
+
+    object_id: str
+    category: str
+    fact_id: int
+    parts: list[PartFact]
+    looks_like: str | None
+    """The object-level look; None for recognitions recorded before it was kept."""
+
+    def instance(self) -> dict[str, str]:
+        """The AABL instance the recognition was made from (:func:`features`)."""
+        return features(self.parts, self.looks_like)
+
+    def parts_text(self) -> str:
+        """``handle like a mug (share 0.21, confidence 0.93); body like a mug (…)``."""
+        return "; ".join(
+            f"{p.part} like a {p.like} (share {p.share:.2f}, confidence {p.confidence:.2f})"
+            for p in self.parts
+        )
+
+
+def recognitions(facts: list[dict]) -> dict[str, Recognition]:
+    """Each recognised object's latest recognition (``facts`` as ``KnowledgeBase.facts``
+    returns them, oldest first)."""
+    latest: dict[str, dict] = {}
+    previous: dict[str, int] = {}
+    for f in facts:
+        if f["predicate"] == RECOGNISED:
+            if f["subject"] in latest:
+                previous[f["subject"]] = latest[f["subject"]]["id"]
+            latest[f["subject"]] = f
+    found = {}
+    for obj, last in latest.items():
+        window = [f for f in facts if previous.get(obj, 0) < f["id"] < last["id"]]
+        own = {
+            f["predicate"]: f
+            for f in window
+            if f["subject"] == obj and f["predicate"] != "has_part"
+        }
+        likes = {
+            f["subject"].removeprefix(f"{obj}/"): f
+            for f in window
+            if f["subject"].startswith(f"{obj}/") and f["predicate"] == "like"
+        }
+        parts = [
+            PartFact(
+                f["object"],
+                likes[f["object"]]["object"],
+                likes[f["object"]]["confidence"] or 0.0,
+                f["confidence"] or 0.0,
+            )  # fmt: skip
+            for f in window
+            if f["subject"] == obj and f["predicate"] == "has_part" and f["object"] in likes
+        ]
+        looks = own.get(LOOKS_LIKE)
+        found[obj] = Recognition(
+            obj, last["object"], last["id"], parts, looks["object"] if looks else None
+        )
+    return found
+
+
+@dataclass(frozen=True)
+class RecordedExplanation:
+    """Why ``object_id`` is what the KB recorded, as the KB's arguments say now."""
+
+    object_id: str
+    recorded: str
+    method: str
+    """``parts + AABL`` (``seewhy see``) or ``Local-HDP`` (``seewhy perceive ask``)."""
+    text: str
+    now: PredictionExplanation | None = None
+    recognition: Recognition | None = None
+
+    def to_dict(self) -> dict:
+        doc = {"object": self.object_id, "recorded": self.recorded, "method": self.method,
+               "text": self.text}  # fmt: skip
+        if self.now is not None and self.recognition is not None:
+            doc |= {
+                "now": self.now.prediction,
+                "instance": self.recognition.instance(),
+                "explanation": self.now.to_dict(),
+            }
+        return doc
+
+
+def explain_recorded(kb, object_id: str) -> RecordedExplanation:
+    """Explain ``object_id``'s latest recorded recognition (:class:`NotFoundError`,
+    listing the recognised objects, when the KB has none of it)."""
+    facts = kb.facts()
+    seen = recognitions(facts)
+    if object_id in seen:
+        rec = seen[object_id]
+        learner = AABL.load(kb, FRAMEWORK)
+        x = rec.instance()
+        now = explain_prediction(learner, x)
+        text = explanation_text(now)
+        text += "".join(f"; {c}" for c in expert_citations(kb, x, now.prediction))
+        if now.prediction != rec.category:
+            text += f" (recorded as {rec.category}; the KB's arguments have changed since)"
+        return RecordedExplanation(object_id, rec.category, "parts + AABL", text, now, rec)
+    asked = [f for f in facts if f["subject"] == object_id and f["predicate"] == LIKE_CATEGORY]
+    if asked:
+        last = asked[-1]
+        conf = "" if last["confidence"] is None else f" (confidence {last['confidence']:.2f})"
+        text = (
+            f"{object_id}: {last['object']}{conf}: the {last['object']} Local-HDP model explained "
+            "its visual words best; the bounds of the other categories are not stored "
+            "(seewhy perceive ask CLOUD shows them)"
+        )
+        return RecordedExplanation(object_id, last["object"], "Local-HDP", text)
+    known = sorted(set(seen) | {f["subject"] for f in facts if f["predicate"] == LIKE_CATEGORY})
+    listed = ", ".join(known[:20]) + (" …" if len(known) > 20 else "") if known else "none"
+    raise NotFoundError(f"no recognition of {object_id!r} in the KB; recognised: {listed}")
