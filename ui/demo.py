@@ -288,7 +288,8 @@ def demo(
         )
         out.print("more: [bold]seewhy kb list[/], [bold]seewhy why c -s GR -F thesis-fig2.1[/], "
                   "[bold]seewhy solve -p EE-PR -f data/examples/fig2_1.apx[/], "
-                  "[bold]seewhy see --help[/], "
+                  "[bold]seewhy see --help[/], [bold]seewhy why demo-mug-occluded --object[/], "
+                  "[bold]seewhy kb facts[/], "
                   f"[bold]seewhy perceive ask {_shown(REAL_SCANS / 'vase.pcd')} "
                   f"--model {out_dir / 'perceive-model'}[/]")  # fmt: skip
         out.print(f"[dim]demo done in {time.perf_counter() - start:.0f} s[/]")
