@@ -135,7 +135,12 @@ def explain_recorded(kb, object_id: str) -> RecordedExplanation:
         text = explanation_text(now)
         text += "".join(f"; {c}" for c in expert_citations(kb, x, now.prediction))
         if now.prediction != rec.category:
-            text += f" (recorded as {rec.category}; the KB's arguments have changed since)"
+            cause = (
+                "the KB's arguments have changed since"
+                if rec.looks_like is not None
+                else "its overall look was not recorded then, so only its parts count now"
+            )
+            text += f" (recorded as {rec.category}; {cause})"
         return RecordedExplanation(object_id, rec.category, "parts + AABL", text, now, rec)
     asked = [f for f in facts if f["subject"] == object_id and f["predicate"] == LIKE_CATEGORY]
     if asked:
