@@ -206,19 +206,14 @@ def test_recognised_before_lists_an_earlier_object_with_its_parts(
     assert texts(at.info).startswith(f"{seen.category}: it has ")
 
 
-def test_recognised_before_keeps_only_the_latest_recognition_of_an_object() -> None:
+def test_recognised_before_rows_name_the_parts_with_their_numbers() -> None:
+    """The row of one recognition (which one is latest: ``tests/perception/test_recorded.py``)."""
+
     def fact(i, s, p, o, c=None):
         return {"id": i, "subject": s, "predicate": p, "object": o, "confidence": c}
 
-    facts = [
-        fact(1, "o", "has_part", "handle", 0.4),
-        fact(2, "o/handle", "like", "mug", 0.9),
-        fact(3, "o", "recognised_as", "mug"),
-        fact(4, "p", "has_part", "neck", 0.3),
-        fact(5, "o", "has_part", "body", 1.0),
-        fact(6, "o/body", "like", "cup", 0.5),
-        fact(7, "o", "recognised_as", "cup"),
-    ]
+    facts = [fact(5, "o", "has_part", "body", 1.0), fact(6, "o/body", "like", "cup", 0.5),
+             fact(7, "o", "recognised_as", "cup")]  # fmt: skip
     assert recognised_before(facts) == [
         {"object": "o", "category": "cup", "parts": "body like a cup (share 1.00, confidence 0.50)"}
     ]
