@@ -29,6 +29,7 @@ import numpy as np
 from perception.bow import Dictionary, build_dictionary
 from perception.features import DescriptorConfig, Features, view_spin_images
 from perception.local_hdp import LocalHDP
+from perception.model_files import reading_model
 
 #: The KB predicates of a saved agent's categories (subject ``category:<label>``).
 MODEL_FACTS = ("local_hdp_model", "taught_views")
@@ -205,7 +206,7 @@ class PerceptionAgent:
     @classmethod
     def load(cls, directory: str | Path) -> PerceptionAgent:
         directory = Path(directory)
-        config = DescriptorConfig(**json.loads((directory / "descriptor.json").read_text()))
-        return cls(
-            Dictionary(np.load(directory / "dictionary.npy")), LocalHDP.load(directory), config
-        )
+        with reading_model(directory):
+            config = DescriptorConfig(**json.loads((directory / "descriptor.json").read_text()))
+            dictionary = Dictionary(np.load(directory / "dictionary.npy"))
+            return cls(dictionary, LocalHDP.load(directory), config)

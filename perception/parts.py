@@ -123,6 +123,7 @@ from perception.good import pinpoint_descriptors
 from perception.hdp import Documents, OnlineHDP, doc_e_step
 from perception.keypoints import length_unit, surface_normals, voxel_keypoints
 from perception.local_hdp import HDPConfig
+from perception.model_files import reading_model
 from perception.spin_image import local_to_global_spin_images, spin_images
 from perception.synthetic import View
 
@@ -403,21 +404,22 @@ class PartSegmenter:
         directory = Path(directory)
         if not (directory / "parts.json").is_file():
             raise FileNotFoundError(f"{directory} holds no saved part segmenter (no parts.json)")
-        header = json.loads((directory / "parts.json").read_text())
-        out = cls(
-            PartConfig(**header["config"]),
-            HDPConfig(**header["hdp"]),
-            header["seed"],
-            header["chunk"],
-            header.get("passes", 1),
-            header.get("corpus_average", False),
-            header.get("score", "bound"),
-        )
-        for i, (category, part, documents) in enumerate(header["labels"]):
-            with np.load(directory / f"parts_{i:04d}.npz") as blob:
-                out._model((category, part)).load_state(dict(blob))
-            out.documents[(category, part)] = documents
-        return out
+        with reading_model(directory):
+            header = json.loads((directory / "parts.json").read_text())
+            out = cls(
+                PartConfig(**header["config"]),
+                HDPConfig(**header["hdp"]),
+                header["seed"],
+                header["chunk"],
+                header.get("passes", 1),
+                header.get("corpus_average", False),
+                header.get("score", "bound"),
+            )
+            for i, (category, part, documents) in enumerate(header["labels"]):
+                with np.load(directory / f"parts_{i:04d}.npz") as blob:
+                    out._model((category, part)).load_state(dict(blob))
+                out.documents[(category, part)] = documents
+            return out
 
     def segment(
         self,

@@ -17,6 +17,7 @@ from kb import formats
 from kb.errors import KBError
 from kb.store import KnowledgeBase
 from perception.io_checks import CloudFormatError
+from perception.model_files import ModelFormatError
 from reasoning.framework import FrameworkError
 
 app = typer.Typer(no_args_is_help=True)
@@ -49,7 +50,8 @@ def user_errors() -> Iterator[None]:
     """Turn the project's refusals into a one-line message on stderr and exit code 2."""
     try:
         yield
-    except (formats.FormatError, CloudFormatError, KBError, FrameworkError, OSError) as exc:
+    except (formats.FormatError, CloudFormatError, ModelFormatError, KBError, FrameworkError,
+            OSError) as exc:  # fmt: skip
         err.print(f"[bold red]error:[/] {exc}", highlight=False, markup=True, soft_wrap=True)
         raise typer.Exit(2) from None
 

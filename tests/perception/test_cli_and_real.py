@@ -197,6 +197,11 @@ def test_perceive_teach_again_rewrites_only_the_changed_facts(tmp_path, good_dir
     assert len(retracted) == 1  # bottle's old view count; its blob path did not change
     assert sorted(p.name for p in tmp_path.iterdir()) == ["kb.db", "model"]  # nothing staged left
     assert PerceptionAgent.load(tmp_path / "model").learner.views == {"bottle": 2, "bowl": 1}
+    (tmp_path / "model" / "local_hdp.json").write_text("{")
+    for command in (["ask"], ["teach", "bowl"]):
+        res = runner.invoke(app, ["perceive", *command, str(good_dir / "bowl.pcd"), *common[:4]])
+        text = " ".join(res.output.split())
+        assert res.exit_code == 2 and "model: cannot read the saved model: " in text, text
     res = runner.invoke(
         app, ["kb", "facts", "--kb", kb_url, "--subject", "category:bowl", "--json"]
     )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -190,6 +191,12 @@ def test_cli_train_then_see(tmp_path) -> None:
     mug = str(tmp_path / "mug.pcd")
     res = runner.invoke(app, ["see", mug, "--model", str(tmp_path), "--kb", kb])
     assert res.exit_code == 2 and "holds no saved part segmenter" in res.output
+    broken_model = tmp_path / "broken-model"
+    shutil.copytree(model, broken_model)
+    (broken_model / "parts.json").write_text('{"config": {}}')  # the other entries are missing
+    res = runner.invoke(app, ["see", mug, "--model", str(broken_model), "--kb", kb])
+    text = " ".join(res.output.split())
+    assert res.exit_code == 2 and "broken-model: cannot read the saved model: a file lacks" in text
     other = f"sqlite:///{tmp_path / 'other.db'}"
     res = runner.invoke(app, ["see", mug, "--model", model, "--kb", other])
     assert res.exit_code == 2 and "no framework 'see:aabl'" in res.output
