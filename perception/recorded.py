@@ -17,6 +17,7 @@ The facts of a recognition are the object's facts after its previous
 
 from __future__ import annotations
 
+from collections import defaultdict
 from dataclasses import dataclass
 
 from kb.errors import NotFoundError
@@ -60,42 +61,34 @@ class Recognition:
 
 def recognitions(facts: list[dict]) -> dict[str, Recognition]:
     """Each recognised object's latest recognition (``facts`` as ``KnowledgeBase.facts``
-    returns them, oldest first)."""
-    latest: dict[str, dict] = {}
-    previous: dict[str, int] = {}
+    returns them, oldest first), in one pass over the facts grouped by object."""
+    by_object: dict[str, list[dict]] = defaultdict(list)
     for f in facts:
-        if f["predicate"] == RECOGNISED:
-            if f["subject"] in latest:
-                previous[f["subject"]] = latest[f["subject"]]["id"]
-            latest[f["subject"]] = f
+        part_of = f["predicate"] == "like" and "/" in f["subject"]
+        by_object[f["subject"].rpartition("/")[0] if part_of else f["subject"]].append(f)
     found = {}
-    for obj, last in latest.items():
-        window = [f for f in facts if previous.get(obj, 0) < f["id"] < last["id"]]
-        own = {
-            f["predicate"]: f
-            for f in window
-            if f["subject"] == obj and f["predicate"] != "has_part"
-        }
-        likes = {
-            f["subject"].removeprefix(f"{obj}/"): f
-            for f in window
-            if f["subject"].startswith(f"{obj}/") and f["predicate"] == "like"
-        }
+    for obj, own in by_object.items():
+        answers = [f for f in own if f["subject"] == obj and f["predicate"] == RECOGNISED]
+        if not answers:
+            continue
+        after = answers[-2]["id"] if len(answers) > 1 else 0
+        window = [f for f in own if after < f["id"] < answers[-1]["id"]]
+        likes = {f["subject"].rpartition("/")[2]: f for f in window if f["predicate"] == "like"}
         parts = [
             PartFact(
-                f["object"],
-                likes[f["object"]]["object"],
-                likes[f["object"]]["confidence"] or 0.0,
+                part,
+                likes[part]["object"],
+                likes[part]["confidence"] or 0.0,
                 f["confidence"] or 0.0,
             )  # fmt: skip
             for f in window
-            if f["subject"] == obj and f["predicate"] == "has_part" and f["object"] in likes
+            if f["predicate"] == "has_part" and (part := f["object"]) in likes
         ]
-        looks = own.get(LOOKS_LIKE)
+        looks = [f["object"] for f in window if f["predicate"] == LOOKS_LIKE]
         found[obj] = Recognition(
-            obj, last["object"], last["id"], parts, looks["object"] if looks else None
+            obj, answers[-1]["object"], answers[-1]["id"], parts, looks[-1] if looks else None
         )
-    return found
+    return dict(sorted(found.items(), key=lambda kv: kv[1].fact_id))
 
 
 @dataclass(frozen=True)
