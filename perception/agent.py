@@ -18,9 +18,12 @@ the same words describe real clouds.
 
 from __future__ import annotations
 
+import fcntl
 import json
 import shutil
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -187,6 +190,22 @@ class PerceptionAgent:
                 if (subject, predicate) in live:
                     tx.retract_fact(live[subject, predicate]["id"])
                 tx.add_fact(subject, predicate, value)
+
+    @staticmethod
+    @contextmanager
+    def updating(directory: str | Path) -> Iterator[None]:
+        """Hold ``directory``'s update lock (an ``fcntl`` lock on a file beside it) so
+        that two processes that load, teach and save the same model take turns
+        instead of one overwriting the other's teaching."""
+        directory = Path(directory).resolve()
+        directory.parent.mkdir(parents=True, exist_ok=True)
+        lock = directory.with_name(f".{directory.name}.lock")
+        with lock.open("a") as handle:
+            fcntl.flock(handle, fcntl.LOCK_EX)
+            try:
+                yield
+            finally:
+                fcntl.flock(handle, fcntl.LOCK_UN)
 
     @staticmethod
     def saved_in(directory: str | Path) -> bool:

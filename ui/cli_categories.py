@@ -65,7 +65,7 @@ def teach(
     with user_errors():
         PerceptionAgent.check_target(model)
         views = _read_all(clouds)
-        with KnowledgeBase(kb) as store:
+        with KnowledgeBase(kb) as store, PerceptionAgent.updating(model):
             if PerceptionAgent.saved_in(model):
                 agent = PerceptionAgent.load(model)
             else:

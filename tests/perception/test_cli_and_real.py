@@ -195,7 +195,8 @@ def test_perceive_teach_again_rewrites_only_the_changed_facts(tmp_path, good_dir
     assert live["category:bottle", "taught_views"][1] == "2"
     assert live["category:bowl", "taught_views"][1] == "1"
     assert len(retracted) == 1  # bottle's old view count; its blob path did not change
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["kb.db", "model"]  # nothing staged left
+    left = sorted(p.name for p in tmp_path.iterdir())
+    assert left == [".model.lock", "kb.db", "model"]  # nothing staged left beside the lock
     assert PerceptionAgent.load(tmp_path / "model").learner.views == {"bottle": 2, "bowl": 1}
     (tmp_path / "model" / "local_hdp.json").write_text("{")
     for command in (["ask"], ["teach", "bowl"]):
@@ -277,3 +278,31 @@ def test_perceive_uses_a_files_own_normals(tmp_path):
     last = models[-1]
     assert scores == agent.answer(last.points, last.normals).scores
     assert scores != agent.answer(last.points).scores
+
+
+def test_two_teaches_of_one_model_at_once_both_count(tmp_path, good_dir):
+    """Two processes teach the same model together: its update lock makes them take
+    turns, so neither overwrites the other's teaching (and the KB agrees)."""
+    kb_url = f"sqlite:///{tmp_path / 'kb.db'}"
+    common = ["--model", str(tmp_path / "model"), "--kb", kb_url, "--dictionary-size", "20"]
+    first = runner.invoke(app, ["perceive", "teach", "plate", str(good_dir / "plate.pcd"), *common])
+    assert first.exit_code == 0, first.output
+    teach = [sys.executable, "-m", "ui.cli", "perceive", "teach"]
+    procs = [
+        subprocess.Popen(
+            [*teach, label, str(good_dir / f"{label}.pcd"), *common],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+        )  # fmt: skip
+        for label in ("bottle", "bowl")
+    ]
+    for proc in procs:
+        output = proc.communicate(timeout=300)[0].decode()
+        assert proc.returncode == 0, output
+    views = PerceptionAgent.load(tmp_path / "model").learner.views
+    assert views == {"plate": 1, "bottle": 1, "bowl": 1}
+    with KnowledgeBase(kb_url) as kb:
+        counted = {
+            f["subject"]: f["object"] for f in kb.facts() if f["predicate"] == "taught_views"
+        }
+    assert counted == {"category:plate": "1", "category:bottle": "1", "category:bowl": "1"}
