@@ -81,7 +81,7 @@ def teach(
 def _progress(views: list[tuple[Path, Cloud]], what: str) -> Iterator[tuple[Path, Cloud]]:
     """``views`` one by one, behind a progress bar (a view of 30,000 points takes
     about half a second to describe)."""
-    with Progress(console=out, transient=True) as progress:
+    with Progress(console=out, transient=True, disable=not out.is_terminal) as progress:
         yield from progress.track(views, description=what)
 
 
@@ -96,12 +96,18 @@ def ask(
     json_file: Annotated[
         Path | None, typer.Option("--json", help="Write the answers here.")
     ] = None,
+    object_id: Annotated[
+        str, typer.Option("--id", help="Object name in the KB (one cloud; default: its stem).")
+    ] = "",
 ) -> None:
     """Name each cloud's category, say why, and record the answer in the KB.
 
     Why: every category's per-word bound, best first. The KB gets the fact
-    (cloud name, like_category, label) with its confidence."""
+    (object, like_category, label) with its confidence; the object is the
+    cloud's file name without its suffix, or --id."""
     require_directory(json_file, "--json")
+    if object_id and len(clouds) > 1:
+        raise typer.BadParameter("names one object; give one cloud with it", param_hint="--id")
     with user_errors():
         views = _read_all(clouds)
         if not PerceptionAgent.saved_in(model):
@@ -119,13 +125,13 @@ def ask(
             store.transaction(source="perception", note="seewhy perceive ask") as tx,
         ):
             for path, answer in answers:
-                agent.record(tx, path.stem, answer)
+                agent.record(tx, object_id or path.stem, answer)
     taught = agent.learner.views
     for path, answer in answers:
         out.print(answer.text(path.name, taught), highlight=False)
         out.print(_ranking(answer, taught, agent.learner.n_topics()))
     if json_file is not None:
-        doc = [_as_json(path, answer) for path, answer in answers]
+        doc = [_as_json(path, object_id or path.stem, answer) for path, answer in answers]
         json_file.write_text(json.dumps(doc, indent=1) + "\n")
 
 
@@ -141,10 +147,10 @@ def _ranking(answer: Answer, taught: dict[str, int], topics: dict[str, int]) -> 
     return table
 
 
-def _as_json(path: Path, answer: Answer) -> dict:
+def _as_json(path: Path, name: str, answer: Answer) -> dict:
     return {
         "cloud": str(path),
-        "object": path.stem,
+        "object": name,
         "label": answer.label,
         "confidence": answer.confidences[answer.label],
         "margin": answer.margin,

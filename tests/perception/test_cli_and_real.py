@@ -269,15 +269,20 @@ def test_perceive_uses_a_files_own_normals(tmp_path):
                                   *common, "--dictionary-size", "20"])  # fmt: skip
         assert res.exit_code == 0, res.output
     asked = tmp_path / f"{len(models) - 1}.pcd"
-    res = runner.invoke(
-        app, ["perceive", "ask", str(asked), *common, "--json", str(tmp_path / "a.json")]
-    )
+    json_out = ["--json", str(tmp_path / "a.json")]
+    res = runner.invoke(app, ["perceive", "ask", str(asked), *common, *json_out, "--id", "mine"])
     assert res.exit_code == 0, res.output
-    scores = json.loads((tmp_path / "a.json").read_text())[0]["scores"]
+    (answer,) = json.loads((tmp_path / "a.json").read_text())
     agent = PerceptionAgent.load(tmp_path / "model")
     last = models[-1]
-    assert scores == agent.answer(last.points, last.normals).scores
-    assert scores != agent.answer(last.points).scores
+    assert answer["scores"] == agent.answer(last.points, last.normals).scores
+    assert answer["scores"] != agent.answer(last.points).scores
+    with KnowledgeBase(common[3]) as kb:
+        assert [(f["predicate"], f["object"]) for f in kb.facts("mine")] == [
+            ("like_category", answer["label"])
+        ]
+    res = runner.invoke(app, ["perceive", "ask", str(asked), str(asked), *common, "--id", "x"])
+    assert res.exit_code == 2 and "names one object" in res.output
 
 
 def test_two_teaches_of_one_model_at_once_both_count(tmp_path, good_dir):
