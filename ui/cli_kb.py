@@ -334,7 +334,8 @@ def history(
 def _brief(detail: object) -> str:
     if not isinstance(detail, dict):
         return "" if detail is None else str(detail)
-    keys = ("name", "src", "dst", "arguments", "relations", "undoes", "txid", "subject")
+    keys = ("name", "src", "dst", "arguments", "relations", "undoes", "txid", "subject",
+            "predicate", "object")  # fmt: skip
     return ", ".join(f"{k}={detail[k]}" for k in keys if detail.get(k) is not None)
 
 

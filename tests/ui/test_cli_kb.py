@@ -10,6 +10,7 @@ from typer.testing import CliRunner
 from kb import formats
 from kb.store import KnowledgeBase
 from ui.cli import app
+from ui.cli_kb import _brief
 
 runner = CliRunner()
 FIG21 = "arg(a). arg(b). arg(c). arg(d). arg(e).\natt(a,b). att(b,a). att(c,d). att(c,e).\n"
@@ -145,3 +146,5 @@ def test_facts_are_listed_retracted_and_restored(kb_url):
     assert again.exit_code == 2 and f"no live fact with id {fact['id']}" in again.output
     assert kb_cmd(kb_url, "undo", str(last.txid)).exit_code == 0
     assert [f["object"] for f in store.facts("vase")] == ["bowl"]
+    (added,) = [e for e in store.history() if e.op == "add_fact" and e.after["subject"] == "vase"]
+    assert _brief(added.after) == "subject=vase, predicate=like_category, object=bowl"
