@@ -36,6 +36,8 @@ from perception.model_files import reading_model
 
 #: The KB predicates of a saved agent's categories (subject ``category:<label>``).
 MODEL_FACTS = ("local_hdp_model", "taught_views")
+#: The KB predicates of an answer: its category, and every category's bound (JSON).
+LIKE_CATEGORY, LOCAL_HDP_BOUNDS = "like_category", "local_hdp_bounds"
 
 
 def synthetic_dictionary(
@@ -78,17 +80,19 @@ class Answer:
         s = list(self.scores.values())
         return s[0] - s[1] if len(s) > 1 else None
 
-    def text(self, name: str, taught: dict[str, int]) -> str:
-        """Why this category: whose model explains the view's words best, by how much."""
+    def text(self, name: str, taught: dict[str, int] | None = None) -> str:
+        """Why this category: whose model explains the view's words best, by how much
+        (with ``taught``, how many views each category's model was taught)."""
         if self.label is None:
             return f"{name}: no category taught yet"
         best = self.scores[self.label]
         conf = self.confidences[self.label]
-        views = taught[self.label]
+        views = "" if taught is None else taught[self.label]
+        if taught is not None:
+            views = f", taught {views} view{'' if views == 1 else 's'},"
         line = (
-            f"{name}: {self.label} (confidence {conf:.2f}): the {self.label} model, taught "
-            f"{views} view{'' if views == 1 else 's'}, explains its visual words best, "
-            f"at {best:.3f} nats per word"
+            f"{name}: {self.label} (confidence {conf:.2f}): the {self.label} model{views} "
+            f"explains its visual words best, at {best:.3f} nats per word"
         )
         if self.margin is None:
             return line + "; it is the only category taught"
@@ -132,13 +136,16 @@ class PerceptionAgent:
 
     def record(self, kb, object_id: str, answer: Answer) -> float | None:
         """Record ``(object_id, like_category, label)`` in ``kb`` (a KB or one of its
-        transactions) with the answer's confidence, which it returns (None, and
-        nothing recorded, when no category is known)."""
+        transactions) with the answer's confidence, which it returns, after
+        ``(object_id, local_hdp_bounds, {category: bound, …})`` so that the answer
+        can be explained again from the KB. Nothing is recorded (None) when no
+        category is known."""
         if answer.label is None:
             return None
         conf = answer.confidences[answer.label]
+        kb.add_fact(object_id, LOCAL_HDP_BOUNDS, json.dumps(answer.scores), provenance="perception")
         kb.add_fact(
-            object_id, "like_category", answer.label, confidence=conf, provenance="perception"
+            object_id, LIKE_CATEGORY, answer.label, confidence=conf, provenance="perception"
         )
         return conf
 

@@ -9,7 +9,7 @@ facts; :func:`explain_recorded` rebuilds its AABL instance (§6.5.3: the part
 facts are AABL's features) and explains it with the arguments the KB holds
 *now*, so an expert's argument added since (§6.1) shows in the answer without
 the cloud being seen again. A Local-HDP answer is explained by what was
-recorded: the per-word bounds behind it are not stored.
+recorded with it: every category's per-word bound (``o local_hdp_bounds {…}``).
 
 The facts of a recognition are the object's facts after its previous
 ``recognised_as`` fact up to this one (ids grow with time).
@@ -17,12 +17,14 @@ The facts of a recognition are the object's facts after its previous
 
 from __future__ import annotations
 
+import json
 from collections import defaultdict
 from dataclasses import dataclass
 
 from kb.errors import NotFoundError
 from learners.aabl import AABL
 from learners.explain import PredictionExplanation, explain_prediction
+from perception.agent import LIKE_CATEGORY, LOCAL_HDP_BOUNDS, Answer
 from perception.recognise import (
     FRAMEWORK,
     LOOKS_LIKE,
@@ -32,8 +34,6 @@ from perception.recognise import (
     explanation_text,
     features,
 )
-
-LIKE_CATEGORY = "like_category"
 
 
 @dataclass(frozen=True)
@@ -102,10 +102,14 @@ class RecordedExplanation:
     text: str
     now: PredictionExplanation | None = None
     recognition: Recognition | None = None
+    scores: dict[str, float] | None = None
+    """A Local-HDP answer's recorded per-word bounds, best first."""
 
     def to_dict(self) -> dict:
         doc = {"object": self.object_id, "recorded": self.recorded, "method": self.method,
                "text": self.text}  # fmt: skip
+        if self.scores is not None:
+            doc["scores"] = self.scores
         if self.now is not None and self.recognition is not None:
             doc |= {
                 "now": self.now.prediction,
@@ -138,11 +142,23 @@ def explain_recorded(kb, object_id: str) -> RecordedExplanation:
     asked = [f for f in facts if f["subject"] == object_id and f["predicate"] == LIKE_CATEGORY]
     if asked:
         last = asked[-1]
+        after = asked[-2]["id"] if len(asked) > 1 else 0
+        bounds = [
+            f
+            for f in facts
+            if f["subject"] == object_id
+            and f["predicate"] == LOCAL_HDP_BOUNDS
+            and after < f["id"] < last["id"]
+        ]
+        if bounds:
+            answer = Answer(json.loads(bounds[-1]["object"]))
+            return RecordedExplanation(
+                object_id, last["object"], "Local-HDP", answer.text(object_id), scores=answer.scores
+            )
         conf = "" if last["confidence"] is None else f" (confidence {last['confidence']:.2f})"
         text = (
             f"{object_id}: {last['object']}{conf}: the {last['object']} Local-HDP model explained "
-            "its visual words best; the bounds of the other categories are not stored "
-            "(seewhy perceive ask CLOUD shows them)"
+            "its visual words best; the bounds of the other categories were not recorded"
         )
         return RecordedExplanation(object_id, last["object"], "Local-HDP", text)
     known = sorted(set(seen) | {f["subject"] for f in facts if f["predicate"] == LIKE_CATEGORY})

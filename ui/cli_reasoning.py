@@ -97,7 +97,11 @@ def _why_object(name: str, url: str | None, as_json: bool, framework_given: bool
     lines = [explained.text]
     if explained.recognition is not None:
         lines.append(f"parts recorded: {explained.recognition.parts_text() or 'none'}")
-    title = f"why {name} is a {explained.recorded} ({explained.method}, as the KB stands now)"
+    if explained.scores is not None:
+        ranked = ", ".join(f"{c} {b:.3f}" for c, b in explained.scores.items())
+        lines.append(f"per-word bounds recorded: {ranked}")
+    when = "the KB's arguments now" if explained.now is not None else "as recorded"
+    title = f"why {name} is a {explained.recorded} ({explained.method}, {when})"
     out.print(Panel(Text("\n".join(lines)), title=title, expand=False))
 
 

@@ -175,7 +175,9 @@ def test_recognition_demo_on_real_good_clouds(good_dir, tmp_path):
     res = runner.invoke(app, ["why", first["object"], "--object", "--kb", kb_url, "--json"])
     recalled = json.loads(res.output)
     assert (recalled["recorded"], recalled["method"]) == (first["label"], "Local-HDP")
+    assert recalled["scores"] == first["scores"]  # the ranking, recorded with the answer
     assert f"(confidence {first['confidence']:.2f})" in recalled["text"]
+    assert f"{first['margin']:.3f} above" in recalled["text"]
     res = runner.invoke(app, ["why", "nosuch", "--object", "--kb", kb_url])
     assert res.exit_code == 2 and "no recognition of 'nosuch' in the KB; recognised: " in res.output
     res = runner.invoke(app, ["why", first["object"], "--object", "-F", "x", "--kb", kb_url])
@@ -278,9 +280,11 @@ def test_perceive_uses_a_files_own_normals(tmp_path):
     assert answer["scores"] == agent.answer(last.points, last.normals).scores
     assert answer["scores"] != agent.answer(last.points).scores
     with KnowledgeBase(common[3]) as kb:
-        assert [(f["predicate"], f["object"]) for f in kb.facts("mine")] == [
-            ("like_category", answer["label"])
-        ]
+        recorded = [(f["predicate"], f["object"]) for f in kb.facts("mine")]
+    assert recorded == [
+        ("local_hdp_bounds", json.dumps(answer["scores"])),
+        ("like_category", answer["label"]),
+    ]
     res = runner.invoke(app, ["perceive", "ask", str(asked), str(asked), *common, "--id", "x"])
     assert res.exit_code == 2 and "names one object" in res.output
 

@@ -66,3 +66,11 @@ def test_an_unknown_object_is_refused_with_the_recognised_ones(kb) -> None:
     kb.add_fact("vase", "like_category", "bowl", confidence=0.54)
     with pytest.raises(NotFoundError, match=r"no recognition of 'x' in the KB; recognised: vase"):
         explain_recorded(kb, "x")
+
+
+def test_a_local_hdp_answer_without_its_bounds_says_so(kb) -> None:
+    kb.add_fact("vase", "like_category", "bowl", confidence=0.54)
+    explained = explain_recorded(kb, "vase")
+    assert explained.method == "Local-HDP" and explained.scores is None
+    assert "vase: bowl (confidence 0.54)" in explained.text
+    assert "the bounds of the other categories were not recorded" in explained.text

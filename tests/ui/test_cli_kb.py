@@ -110,7 +110,8 @@ def test_demo_runs_twice_on_the_same_kb(kb_url, tmp_path):
     # 3b: Local-HDP on the seven real scans; two runs leave one model fact of each kind
     assert "asked a new view of each:" in text and "the closest call:" in text
     answers = [f for f in store.facts() if f["subject"].startswith("demo-real-")]
-    assert len(answers) == 2 * 7 and {f["predicate"] for f in answers} == {"like_category"}
+    assert len(answers) == 2 * 7 * 2  # per answer: its bounds, then its category
+    assert {f["predicate"] for f in answers} == {"like_category", "local_hdp_bounds"}
     model = [
         (f["subject"], f["predicate"])
         for f in store.facts()
