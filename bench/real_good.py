@@ -38,10 +38,9 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 from perception.agent import synthetic_dictionary  # noqa: E402
 from perception.bow import Dictionary, build_dictionary  # noqa: E402
 from perception.features import Features, view_good, view_spin_images  # noqa: E402
-from perception.io import read_cloud  # noqa: E402
 from perception.local_hdp import LocalHDP  # noqa: E402
 from perception.peers import NearestNeighbour  # noqa: E402
-from perception.real_views import rotated_crops  # noqa: E402
+from perception.real_views import read_scans, rotated_crops  # noqa: E402
 
 GOOD = _HERE.parent / "data" / "pointclouds" / "good"
 REFERENCE = "local_hdp_synthetic"
@@ -61,17 +60,19 @@ def one_draw(clouds: dict[str, np.ndarray], seed: int, args, synthetic: Dictiona
     }
     own = build_dictionary([s for _, s, _ in described["taught"]], args.dictionary_size,
                            fraction=1.0)  # fmt: skip
-    methods = {  # name: (learner, dictionary of its bag of words)
-        REFERENCE: (LocalHDP(synthetic.size), synthetic),
-        "local_hdp_taught": (LocalHDP(own.size), own),
-        "bow_nn": (NearestNeighbour("bow"), synthetic),
-        "good_nn": (NearestNeighbour("good"), synthetic),
+    dictionaries = {"synthetic": synthetic, "taught": own}
+    methods = {  # name: (learner, the dictionary of its bag of words)
+        REFERENCE: (LocalHDP(synthetic.size), "synthetic"),
+        "local_hdp_taught": (LocalHDP(own.size), "taught"),
+        "bow_nn": (NearestNeighbour("bow"), "synthetic"),
+        "good_nn": (NearestNeighbour("good"), "synthetic"),
     }
     answers: dict[str, list[tuple[str, str]]] = {m: [] for m in methods}
     for stage in ("taught", "asked"):
         for name, spins, good in described[stage]:
-            for method, (learner, dictionary) in methods.items():
-                x = Features(dictionary.encode(spins), good)
+            bags = {d: dictionary.encode(spins) for d, dictionary in dictionaries.items()}
+            for method, (learner, words) in methods.items():
+                x = Features(bags[words], good)
                 if stage == "taught":
                     learner.teach(x, name)
                 else:
@@ -93,9 +94,7 @@ def main() -> None:
     ap.add_argument("--taught", type=int, default=3, help="taught views per object")
     ap.add_argument("--keep", type=float, default=0.8, help="least share a crop keeps")
     args = ap.parse_args()
-    clouds = {
-        p.stem: read_cloud(p).points for p in sorted(GOOD.iterdir()) if p.suffix in (".pcd", ".ply")
-    }
+    clouds = read_scans(GOOD)
     synthetic = synthetic_dictionary(args.dictionary_size)
     draws = {}
     with Progress(console=out, transient=True) as progress:

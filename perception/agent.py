@@ -87,9 +87,8 @@ class Answer:
             return f"{name}: no category taught yet"
         best = self.scores[self.label]
         conf = self.confidences[self.label]
-        views = "" if taught is None else taught[self.label]
-        if taught is not None:
-            views = f", taught {views} view{'' if views == 1 else 's'},"
+        n = taught[self.label] if taught is not None else None
+        views = "" if n is None else f", taught {n} view{'' if n == 1 else 's'},"
         line = (
             f"{name}: {self.label} (confidence {conf:.2f}): the {self.label} model{views} "
             f"explains its visual words best, at {best:.3f} nats per word"
@@ -184,7 +183,7 @@ class PerceptionAgent:
             (f"category:{label}", predicate): value
             for label, path in blobs.items()
             for predicate, value in zip(
-                MODEL_FACTS, (str(path.resolve()), str(self.learner.views[label])), strict=True
+                MODEL_FACTS, (str(path), str(self.learner.views[label])), strict=True
             )
         }
         live = {(f["subject"], f["predicate"]): f for f in kb.facts()}

@@ -8,8 +8,22 @@ half-space that removes up to a fifth of the points (a different partial view).
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from scipy.spatial.transform import Rotation
+
+from perception.features import read_view
+
+
+def read_scans(folder: str | Path) -> dict[str, np.ndarray]:
+    """The points of every PCD / PLY scan in ``folder``, by file stem (one category
+    each), in name order."""
+    return {
+        p.stem: read_view(p).points
+        for p in sorted(Path(folder).iterdir())
+        if p.suffix in (".pcd", ".ply")
+    }
 
 
 def rotated_crops(

@@ -40,11 +40,11 @@ from perception.sdtbp import belief_propagation, knn_graph
 from perception.synthetic import View
 
 FRAMEWORK = "see:aabl"
+"""KB framework that holds the recogniser's AABL model."""
 RECOGNISED = "recognised_as"
 """Predicate of a recognition's answer (``o recognised_as mug``)."""
 LOOKS_LIKE = "looks_like"
 """Predicate of the object-level look AABL was given (``o looks_like mug``)."""
-"""KB framework that holds the recogniser's AABL model."""
 
 
 def cleanup(points: np.ndarray, seg: Segmentation, k: int = 8, weight: float = 2.0) -> Segmentation:

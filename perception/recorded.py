@@ -80,7 +80,7 @@ def recognitions(facts: list[dict]) -> dict[str, Recognition]:
                 likes[part]["object"],
                 likes[part]["confidence"] or 0.0,
                 f["confidence"] or 0.0,
-            )  # fmt: skip
+            )
             for f in window
             if f["predicate"] == "has_part" and (part := f["object"]) in likes
         ]

@@ -126,10 +126,10 @@ def ask(
         ):
             for path, answer in answers:
                 agent.record(tx, object_id or path.stem, answer)
-    taught = agent.learner.views
+    taught, topics = agent.learner.views, agent.learner.n_topics()
     for path, answer in answers:
         out.print(answer.text(path.name, taught), highlight=False)
-        out.print(_ranking(answer, taught, agent.learner.n_topics()))
+        out.print(_ranking(answer, taught, topics))
     if json_file is not None:
         doc = [_as_json(path, object_id or path.stem, answer) for path, answer in answers]
         json_file.write_text(json.dumps(doc, indent=1) + "\n")

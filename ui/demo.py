@@ -50,8 +50,7 @@ from learners.evaluate import run_once
 from learners.explain import explain_prediction
 from learners.scenarios import BEHAVIOURS, scenario
 from perception.agent import PerceptionAgent, synthetic_dictionary
-from perception.features import read_view
-from perception.real_views import rotated_crops
+from perception.real_views import read_scans, rotated_crops
 from perception.recognise import FRAMEWORK as SEE_FRAMEWORK
 from perception.recognise import Recogniser, add_expert_argument, occlude
 from perception.synthetic import generate_dataset
@@ -158,8 +157,7 @@ def _see(store: KnowledgeBase, rec: Recogniser) -> None:
 
 def _real_scans(store: KnowledgeBase, model_dir: Path, quick: bool) -> None:
     """Local-HDP on the real GOOD scans: 2 taught views each, a third asked."""
-    clouds = {p.stem: read_view(p).points for p in sorted(REAL_SCANS.iterdir())
-              if p.suffix in (".pcd", ".ply")}  # fmt: skip
+    clouds = read_scans(REAL_SCANS)
     rng = np.random.default_rng(0)
     agent = PerceptionAgent.new(synthetic_dictionary(REAL_WORDS["quick" if quick else "full"]))
     with Progress(console=out, transient=True) as progress:

@@ -33,7 +33,6 @@ from ui.app import session
 MODEL_ENV = "SEEWHY_SEE_MODEL"
 DEFAULT_MODEL = "see-model"  # as `seewhy see --model`; `seewhy demo` saves into <out>/see-model
 SUFFIXES = ("pcd", "ply", "xyz")
-MIN_POINTS = 10  # the fewest points a cloud must have to be segmented
 
 
 def default_model() -> str:
@@ -99,13 +98,6 @@ def _read(path: Path, name: str) -> Cloud | None:
         return None
     except OSError as exc:
         st.error(f"Cannot read the cloud `{name}`: {exc}", icon=":material/broken_image:")
-        return None
-    if len(read.points) < MIN_POINTS:
-        st.error(
-            f"Cannot read the cloud `{name}`: {len(read.points)} valid points, "
-            f"at least {MIN_POINTS} needed (is it a PCD, PLY or XYZ file?).",
-            icon=":material/broken_image:",
-        )
         return None
     return Cloud(read.points, Path(name).name, Path(name).stem, read.normals)
 
