@@ -22,7 +22,7 @@ import fcntl
 import json
 import shutil
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -148,10 +148,10 @@ class PerceptionAgent:
         )
         return conf
 
-    def save(self, directory: str | Path, kb=None) -> None:
+    def save(self, directory: str | Path, kb=None, actor: str | None = None) -> None:
         """Write the agent into ``directory`` and, given ``kb``, its categories' facts
-        in one transaction: a ``MODEL_FACTS`` fact whose value changed is retracted
-        and the new one added.
+        in one transaction (logged under ``actor``): a ``MODEL_FACTS`` fact whose
+        value changed is retracted and the new one added.
 
         The directory is replaced whole: the agent is written into a fresh folder
         beside it, then swapped in, so a failed save leaves the old one.
@@ -176,9 +176,10 @@ class PerceptionAgent:
         finally:
             shutil.rmtree(staging, ignore_errors=True)
         if kb is not None:
-            self._record(kb, {label: directory / path.name for label, path in names.items()})
+            blobs = {label: directory / path.name for label, path in names.items()}
+            self._record(kb, blobs, actor)
 
-    def _record(self, kb, blobs: dict[str, Path]) -> None:
+    def _record(self, kb, blobs: dict[str, Path], actor: str | None) -> None:
         current = {
             (f"category:{label}", predicate): value
             for label, path in blobs.items()
@@ -191,11 +192,39 @@ class PerceptionAgent:
                    if key not in live or live[key]["object"] != value}  # fmt: skip
         if not changed:
             return
-        with kb.transaction(source="perception", note="perception model saved") as tx:
+        with kb.transaction(actor, source="perception", note="perception model saved") as tx:
             for (subject, predicate), value in changed.items():
                 if (subject, predicate) in live:
                     tx.retract_fact(live[subject, predicate]["id"])
                 tx.add_fact(subject, predicate, value)
+
+    @classmethod
+    def teach_saved(
+        cls,
+        directory: str | Path,
+        label: str,
+        views: Iterable[tuple[np.ndarray, np.ndarray | None]],
+        kb=None,
+        dictionary: Callable[[], Dictionary] = synthetic_dictionary,
+        actor: str | None = None,
+    ) -> PerceptionAgent:
+        """Teach the agent saved in ``directory`` that each view (points, normals or
+        None) is a ``label``, then save it and, given ``kb``, its facts; with no agent
+        saved there yet, a new one with ``dictionary()`` is taught (§4.3.5: a new
+        category at any time, and the correction after a wrong answer, are the same
+        update); the KB's facts are logged under ``actor``. All of it runs under
+        :meth:`updating`, so that two teachers of one model take turns.
+        Returns the agent as saved."""
+        label = label.strip()
+        if not label:
+            raise ValueError("the label must not be empty")
+        cls.check_target(directory)
+        with cls.updating(directory):
+            agent = cls.load(directory) if cls.saved_in(directory) else cls.new(dictionary())
+            for points, normals in views:
+                agent.teach(points, label, normals)
+            agent.save(directory, kb, actor)
+        return agent
 
     @staticmethod
     @contextmanager

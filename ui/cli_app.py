@@ -46,7 +46,9 @@ def ui(
         bool, typer.Option("--headless", help="Do not open a browser window.")
     ] = False,
 ) -> None:
-    """Start the expert app (Graph, Why, Inject, History, Export, Regress, See, Facts) on the KB."""
+    """Start the expert app on the KB.
+
+    Pages: Graph, Why, Inject, History, Export, Regress, See, Categories, Facts."""
     with user_errors(), open_kb(kb) as store:
         url = store.url
     env = {**os.environ, "SEEWHY_KB": url}

@@ -25,6 +25,7 @@ from rich.table import Table
 
 from kb.store import KnowledgeBase
 from perception.agent import Answer, PerceptionAgent, synthetic_dictionary
+from perception.bow import Dictionary
 from perception.features import read_view
 from perception.io import Cloud
 from ui.cli_kb import require_directory, require_folder, user_errors
@@ -62,18 +63,17 @@ def teach(
     if not label:
         raise typer.BadParameter("the label must not be empty", param_hint="LABEL")
     require_folder(model, "--model")
+
+    def dictionary() -> Dictionary:
+        out.print(f"new model: a {dictionary_size}-word dictionary from synthetic views")
+        return synthetic_dictionary(dictionary_size, seed)
+
     with user_errors():
         PerceptionAgent.check_target(model)
         views = _read_all(clouds)
-        with KnowledgeBase(kb) as store, PerceptionAgent.updating(model):
-            if PerceptionAgent.saved_in(model):
-                agent = PerceptionAgent.load(model)
-            else:
-                out.print(f"new model: a {dictionary_size}-word dictionary from synthetic views")
-                agent = PerceptionAgent.new(synthetic_dictionary(dictionary_size, seed))
-            for _, cloud in _progress(views, f"teaching {label}"):
-                agent.teach(cloud.points, label, cloud.normals)
-            agent.save(model, store)
+        with KnowledgeBase(kb) as store:
+            taught = ((c.points, c.normals) for _, c in _progress(views, f"teaching {label}"))
+            agent = PerceptionAgent.teach_saved(model, label, taught, store, dictionary)
     known = ", ".join(f"{c} ({_views(n)})" for c, n in agent.learner.views.items())
     out.print(f"taught {label} {_views(len(views))}; the model in {model} knows {known}")
 

@@ -173,7 +173,7 @@ def _real_scans(store: KnowledgeBase, model_dir: Path, quick: bool) -> None:
     with store.transaction(source="perception", note="demo: real scans asked") as tx:
         for name, answer in answers.items():
             agent.record(tx, f"demo-real-{name}", answer)
-    agent.save(model_dir, store)
+    agent.save(model_dir, store, actor="demo")
     right = [n for n, a in answers.items() if a.label == n]
     wrong = [f"{n} → {a.label}" for n, a in answers.items() if a.label != n]
     out.print(
@@ -281,8 +281,9 @@ def demo(
         out.print(f"exported to [bold]{out_dir}/[/]: {', '.join(written)}")
         out.rule("6. next")
         out.print(
-            "open the expert app on this KB (its See page uses the model above): "
-            f"[bold]SEEWHY_SEE_MODEL={out_dir / 'see-model'} seewhy ui --kb {store.url}[/]"
+            "open the expert app on this KB (its See and Categories pages use the models above): "
+            f"[bold]SEEWHY_SEE_MODEL={out_dir / 'see-model'} "
+            f"SEEWHY_PERCEIVE_MODEL={out_dir / 'perceive-model'} seewhy ui --kb {store.url}[/]"
         )
         out.print("more: [bold]seewhy kb list[/], [bold]seewhy why c -s GR -F thesis-fig2.1[/], "
                   "[bold]seewhy solve -p EE-PR -f data/examples/fig2_1.apx[/], "

@@ -333,3 +333,41 @@ def test_facts_page_retracts_the_recognition(page, seeded_kb_url: str) -> None:
     with KnowledgeBase(seeded_kb_url) as kb:
         assert answer["id"] not in {f["id"] for f in kb.facts()}
         assert kb.transactions()[-1].note == "not what it is"
+
+
+def test_categories_page_teaches_a_new_category_and_asks(
+    page, screenshots: Path, tmp_path: Path, seeded_kb_url: str
+) -> None:
+    """After the Facts test (it adds ``like_category`` and model facts to the shared KB)."""
+    from kb.store import KnowledgeBase
+    from perception.agent import PerceptionAgent
+    from perception.bow import build_dictionary
+    from perception.features import DescriptorConfig, read_view, view_spin_images
+
+    good = Path(__file__).resolve().parents[3] / "shared" / "data" / "pointclouds" / "good"
+    bowl, plate = (good / "bowl.pcd"), (good / "plate.pcd")
+    views = [read_view(path) for path in (bowl, plate)]
+    spins = [view_spin_images(v.points, DescriptorConfig(), v.normals) for v in views]
+    model = tmp_path / "perceive-model"
+    PerceptionAgent.teach_saved(model, "bowl", [(views[0].points, views[0].normals)],
+                                dictionary=lambda: build_dictionary(spins, 30, 0))  # fmt: skip
+    _open(page, "Categories", "Categories")
+    for label, text in (("Model directory", model), ("Cloud file (PCD, PLY, XYZ)", plate),
+                        ("Category to teach", "plate")):  # fmt: skip
+        box = page.get_by_label(label)
+        box.fill(str(text))
+        box.press("Enter")
+        _settled(page)
+    page.get_by_role("button", name="Teach").click()
+    success = page.get_by_test_id("stAlertContentSuccess")
+    success.filter(has_text="Taught plate with plate.pcd").wait_for()
+    _settled(page)
+    page.get_by_role("button", name="Ask").click()
+    success.filter(has_text="plate is a plate").wait_for()
+    _settled(page)
+    page.screenshot(path=screenshots / "categories.png", full_page=True)
+    assert PerceptionAgent.load(model).learner.views == {"bowl": 1, "plate": 1}
+    with KnowledgeBase(seeded_kb_url) as kb:
+        asked = [f["object"] for f in kb.facts("plate") if f["predicate"] == "like_category"]
+        assert asked == ["plate"]
+        assert kb.transactions()[-1].actor == "e2e"

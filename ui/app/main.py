@@ -23,6 +23,7 @@ PAGES = (
     ("export.py", "Export", ":material/swap_vert:"),
     ("regress.py", "Regress", ":material/checklist:"),
     ("see.py", "See", ":material/visibility:"),
+    ("categories.py", "Categories", ":material/category:"),
     ("facts.py", "Facts", ":material/fact_check:"),
 )
 

@@ -14,41 +14,26 @@ from __future__ import annotations
 import os
 import re
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import streamlit as st
 
 from kb.errors import KBError, NotFoundError
-from perception.features import read_view
-from perception.io_checks import CloudFormatError
 from perception.recognise import FRAMEWORK, Recogniser, Seen
 from perception.recorded import explain_recorded, recognitions
 from perception.render import recognised, render_segmentations
 from ui.app import session
+from ui.app.clouds import Cloud, cloud_inputs, read_chosen
 
 # Bare strings at module level would be drawn on the page (Streamlit's "magic"),
 # so these constants are documented with comments.
 MODEL_ENV = "SEEWHY_SEE_MODEL"
 DEFAULT_MODEL = "see-model"  # as `seewhy see --model`; `seewhy demo` saves into <out>/see-model
-SUFFIXES = ("pcd", "ply", "xyz")
 
 
 def default_model() -> str:
     """``$SEEWHY_SEE_MODEL``, else ``see-model`` (the CLI's default)."""
     return os.environ.get(MODEL_ENV) or DEFAULT_MODEL
-
-
-@dataclass(frozen=True)
-class Cloud:
-    """The points of the chosen cloud, its file name and default object id, and
-    the file's normals if it has them."""
-
-    points: np.ndarray
-    name: str
-    stem: str
-    normals: np.ndarray | None = None
 
 
 @st.cache_resource(max_entries=8, show_spinner="Loading the recogniser…")
@@ -85,40 +70,6 @@ def load_recogniser(model: str) -> Recogniser | None:
     except (OSError, ValueError, KeyError, TypeError, KBError) as exc:
         st.error(f"Cannot load the model `{where}`: {exc}", icon=":material/block:")
     return None
-
-
-def _read(path: Path, name: str) -> Cloud | None:
-    try:
-        read = read_view(path)
-    except CloudFormatError as exc:  # named by the file the expert gave, not a temporary copy
-        st.error(
-            f"Cannot read the cloud `{exc.located(name)}`: {exc.problem}",
-            icon=":material/broken_image:",
-        )
-        return None
-    except OSError as exc:
-        st.error(f"Cannot read the cloud `{name}`: {exc}", icon=":material/broken_image:")
-        return None
-    return Cloud(read.points, Path(name).name, Path(name).stem, read.normals)
-
-
-def read_path(text: str) -> Cloud | None:
-    """The cloud at ``text``, or ``None`` after showing why it cannot be read."""
-    path = Path(text).expanduser()
-    if not path.is_file():
-        st.error(f"Cloud file `{path}` not found.", icon=":material/broken_image:")
-        return None
-    return _read(path, str(path))
-
-
-def read_upload(upload) -> Cloud | None:
-    """The uploaded cloud (written to a temporary file with its suffix, for
-    :func:`perception.features.read_view`), or ``None`` after showing why not."""
-    suffix = Path(upload.name).suffix.lower()
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / f"cloud{suffix}"
-        path.write_bytes(upload.getvalue())
-        return _read(path, upload.name)
 
 
 def picture(cloud: Cloud, seen: Seen) -> bytes:
@@ -191,23 +142,14 @@ def render() -> None:
         "(`seewhy see-train`, or `seewhy demo`, which saves into `<out>/see-model`)."
     )
     model = st.text_input("Model directory", value=default_model(), key="see_model")
-    origin = st.radio("Cloud", ("Path", "Upload"), horizontal=True, key="see_origin")
-    path, upload = "", None
-    if origin == "Path":
-        path = st.text_input("Cloud file (PCD, PLY, XYZ)", key="see_path").strip()
-    else:
-        upload = st.file_uploader("Cloud file", type=list(SUFFIXES), key="see_upload")
+    path, upload = cloud_inputs("see")
     object_id = st.text_input(
         "Object id", key="see_object", placeholder="the file name without its suffix"
     )
     # Not disabled while the path is empty: a click that commits a freshly typed
     # path would otherwise be lost on the disabled button.
     if st.button("Recognise", type="primary", key="see_run"):
-        if not path and upload is None:
-            st.warning("Give a cloud file first.", icon=":material/info:")
-            cloud = None
-        else:
-            cloud = read_path(path) if upload is None else read_upload(upload)
+        cloud = read_chosen(path, upload)
         rec = load_recogniser(model.strip()) if cloud is not None else None
         if cloud is not None and rec is not None:
             name = object_id.strip() or cloud.stem

@@ -1,0 +1,134 @@
+"""The Categories page (Local-HDP's open-ended teach / ask / correct, thesis §4.3.5)
+in :class:`~streamlit.testing.v1.AppTest`, on a real SQLite KB, real models saved
+on disk and the real GOOD scans."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+from streamlit.testing.v1 import AppTest
+
+from kb.store import KnowledgeBase
+from perception.agent import LIKE_CATEGORY, PerceptionAgent
+from perception.bow import build_dictionary
+from perception.features import DescriptorConfig, read_view, view_spin_images
+from perception.io import write_pcd
+from perception.recorded import explain_recorded
+from ui.app.session import ACTOR_KEY
+from ui.app.views.categories import MODEL_ENV
+
+GOOD = Path(__file__).resolve().parents[3] / "shared" / "data" / "pointclouds" / "good"
+TAUGHT = ("bowl", "plate")
+
+
+@pytest.fixture(scope="module")
+def saved(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A model taught one scan each of bowl and plate, with a small dictionary of
+    those scans' own spin images (no KB)."""
+    views = {name: read_view(GOOD / f"{name}.pcd") for name in TAUGHT}
+    spins = [view_spin_images(v.points, DescriptorConfig(), v.normals) for v in views.values()]
+    where = tmp_path_factory.mktemp("models") / "model"
+    for name, view in views.items():
+        PerceptionAgent.teach_saved(
+            where,
+            name,
+            [(view.points, view.normals)],
+            dictionary=lambda: build_dictionary(spins, 30, 0),
+        )
+    return where
+
+
+@pytest.fixture
+def model(saved: Path, tmp_path: Path) -> Path:
+    """A copy of ``saved`` this test may change."""
+    return Path(shutil.copytree(saved, tmp_path / "model"))
+
+
+def texts(elements) -> str:
+    return "\n".join(str(e.value) for e in elements)
+
+
+def click(at: AppTest, button: str, **inputs: str) -> AppTest:
+    for key, value in inputs.items():
+        at.text_input(key=f"cat_{key}").set_value(value)
+    at.button(key=f"cat_{button}").click().run()
+    assert not at.exception, at.exception
+    return at
+
+
+def test_the_first_teach_creates_the_model_and_logs_its_facts_under_the_expert(
+    open_page, app_kb: KnowledgeBase, tmp_path: Path
+) -> None:
+    where = tmp_path / "new-model"
+    at = open_page("categories", {ACTOR_KEY: "dr-bowl"})
+    at.text_input(key="cat_model").set_value(str(where)).run()
+    assert f"No model in `{where}` yet" in texts(at.caption)
+    assert not at.dataframe
+    click(at, "teach", path=str(GOOD / "bowl.pcd"), label=" bowl ")
+    assert not at.error, texts(at.error)
+    assert [s.value for s in at.success] == [
+        "Taught bowl with `bowl.pcd`: its model has 1 view(s) now."
+    ]
+    (known,) = at.dataframe
+    assert known.value.to_dict("records")[0]["category"] == "bowl"
+    assert PerceptionAgent.load(where).learner.views == {"bowl": 1}
+    facts = {f["predicate"]: f for f in app_kb.facts("category:bowl")}
+    assert facts["taught_views"]["object"] == "1"
+    assert Path(facts["local_hdp_model"]["object"]).parent == where.resolve()
+    assert app_kb.transactions()[-1].actor == "dr-bowl"
+
+
+def test_ask_records_the_answer_and_teaching_the_right_category_corrects_it(
+    open_page, app_kb: KnowledgeBase, model: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv(MODEL_ENV, str(model))
+    at = open_page("categories")
+    assert at.text_input(key="cat_model").value == str(model)
+    assert list(at.dataframe[0].value["category"]) == list(TAUGHT)
+    vase = str(GOOD / "vase.pcd")
+    click(at, "ask", path=vase, object="thing")
+    assert not at.error, texts(at.error)
+    (first,) = at.success
+    wrong = first.value.split("**")[1]
+    assert wrong in TAUGHT  # a vase, taken for one of the two categories known
+    ranked = at.dataframe[1].value
+    assert sorted(ranked["category"]) == sorted(TAUGHT) and ranked["category"].iloc[0] == wrong
+    assert abs(ranked["confidence"].sum() - 1) < 1e-9
+    assert f"the {wrong} model, taught 1 view, explains its visual words best" in texts(at.markdown)
+    assert [f["object"] for f in app_kb.facts("thing") if f["predicate"] == LIKE_CATEGORY] == [
+        wrong
+    ]
+    click(at, "teach", label="vase")
+    assert PerceptionAgent.load(model).learner.views == {"bowl": 1, "plate": 1, "vase": 1}
+    assert list(at.dataframe[0].value["category"]) == ["bowl", "plate", "vase"]
+    click(at, "ask")
+    assert [s.value.split("**")[1] for s in at.success] == ["vase"]
+    assert explain_recorded(app_kb, "thing").text.startswith("thing: vase")
+
+
+def test_refusals_leave_the_model_and_the_kb_as_they_were(
+    open_page, app_kb: KnowledgeBase, model: Path, tmp_path: Path
+) -> None:
+    before = app_kb.facts()
+    at = open_page("categories")
+    at.text_input(key="cat_model").set_value(str(model)).run()
+    click(at, "teach", path=str(GOOD / "vase.pcd"))
+    assert "Type the category to teach first." in texts(at.warning)
+    click(at, "ask", path="")
+    assert "Give a cloud file first." in texts(at.warning)
+    tiny = tmp_path / "tiny.pcd"
+    write_pcd(tiny, read_view(GOOD / "vase.pcd").points[:5])
+    click(at, "teach", path=str(tiny), label="vase")
+    assert "tiny.pcd" in texts(at.error)
+    other = tmp_path / "notes"
+    other.mkdir()
+    (other / "todo.txt").write_text("mine")
+    click(at, "teach", model=str(other), path=str(GOOD / "vase.pcd"), label="vase")
+    assert "holds other files, not a perception model" in texts(at.error)
+    assert [p.name for p in other.iterdir()] == ["todo.txt"]
+    click(at, "ask", model=str(tmp_path / "none"))
+    assert "to ask: teach it first" in texts(at.warning)
+    assert PerceptionAgent.load(model).learner.views == {"bowl": 1, "plate": 1}
+    assert app_kb.facts() == before
