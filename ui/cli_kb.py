@@ -30,6 +30,7 @@ app.add_typer(retract_app, name="retract")
 
 out = Console()
 err = Console(stderr=True)
+FACT_OBJECT_WIDTH = 32  # longer objects are cut in `kb facts`' table, not in --json
 
 KbUrl = Annotated[
     str | None,
@@ -298,12 +299,17 @@ def facts(
     if as_json:
         typer.echo(json.dumps(rows, indent=2))
         return
-    table = Table(title=f"{store.url} — facts", box=None)
-    for col in ("id", "subject", "predicate", "object", "confidence", "provenance", "actor"):
-        table.add_column(col, overflow="fold", no_wrap=col != "object")
+    long = any(len(f["object"]) > FACT_OBJECT_WIDTH for f in rows)
+    caption = f"objects cut at {FACT_OBJECT_WIDTH} characters; --json gives them whole"
+    table = Table(title=f"{store.url} — facts", box=None, caption=caption if long else None)
+    for col in ("id", "subject", "predicate", "object", "conf", "provenance", "actor"):
+        table.add_column(col, overflow="fold", min_width=16 if col == "object" else None,
+                         no_wrap=col in ("id", "conf"))  # fmt: skip
     for f in rows:
         conf = "" if f["confidence"] is None else f"{f['confidence']:.3f}"
-        table.add_row(str(f["id"]), f["subject"], f["predicate"], f["object"], conf,
+        obj = f["object"]  # a recorded ranking (JSON) would fill the screen
+        obj = obj if len(obj) <= FACT_OBJECT_WIDTH else obj[: FACT_OBJECT_WIDTH - 1] + "…"
+        table.add_row(str(f["id"]), f["subject"], f["predicate"], obj, conf,
                       f["provenance"], f["actor"])  # fmt: skip
     out.print(table)
 

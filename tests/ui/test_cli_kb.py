@@ -127,6 +127,17 @@ def test_a_kb_that_cannot_be_opened_is_one_line_and_exit_2(tmp_path):
     assert "error: cannot open the KB sqlite:///" in res.output and "Traceback" not in res.output
 
 
+def test_a_long_fact_object_is_cut_in_the_table_and_whole_in_json(kb_url):
+    ranking = json.dumps({f"category{i}": -3.0 - i / 7 for i in range(6)})
+    KnowledgeBase(kb_url).add_fact("vase", "local_hdp_bounds", ranking)
+    res = kb_cmd(kb_url, "facts")
+    table = " ".join(res.stdout.split())
+    assert res.exit_code == 0 and ranking not in table and "…" in table
+    assert "objects cut at 32 characters; --json gives them whole" in table
+    (fact,) = json.loads(kb_cmd(kb_url, "facts", "--json").stdout)
+    assert fact["object"] == ranking
+
+
 def test_facts_are_listed_retracted_and_restored(kb_url):
     store = KnowledgeBase(kb_url)
     store.add_fact("vase", "like_category", "bowl", confidence=0.54)
