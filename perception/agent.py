@@ -177,9 +177,9 @@ class PerceptionAgent:
             shutil.rmtree(staging, ignore_errors=True)
         if kb is not None:
             blobs = {label: directory / path.name for label, path in names.items()}
-            self._record(kb, blobs, actor)
+            self._record(kb, directory, blobs, actor)
 
-    def _record(self, kb, blobs: dict[str, Path], actor: str | None) -> None:
+    def _record(self, kb, directory: Path, blobs: dict[str, Path], actor: str | None) -> None:
         current = {
             (f"category:{label}", predicate): value
             for label, path in blobs.items()
@@ -190,13 +190,27 @@ class PerceptionAgent:
         live = {(f["subject"], f["predicate"]): f for f in kb.facts()}
         changed = {key: value for key, value in current.items()
                    if key not in live or live[key]["object"] != value}  # fmt: skip
-        if not changed:
+        gone = self._forgotten(live, directory, current)
+        if not changed and not gone:
             return
         with kb.transaction(actor, source="perception", note="perception model saved") as tx:
+            for fact_id in gone:
+                tx.retract_fact(fact_id)
             for (subject, predicate), value in changed.items():
                 if (subject, predicate) in live:
                     tx.retract_fact(live[subject, predicate]["id"])
                 tx.add_fact(subject, predicate, value)
+
+    @staticmethod
+    def _forgotten(live: dict, directory: Path, current: dict) -> list[int]:
+        """The ids of the live ``MODEL_FACTS`` facts of a category whose blob was in
+        ``directory`` but that the model no longer has (:meth:`forget_saved`); another
+        model's facts about the same category are left alone."""
+        blob_fact = MODEL_FACTS[0]
+        ours = {subject for (subject, predicate), f in live.items()
+                if predicate == blob_fact and Path(f["object"]).parent == directory}  # fmt: skip
+        return [f["id"] for key, f in live.items()
+                if key[0] in ours and key[1] in MODEL_FACTS and key not in current]  # fmt: skip
 
     @classmethod
     def teach_saved(
@@ -225,6 +239,23 @@ class PerceptionAgent:
                 agent.teach(points, label, normals)
             agent.save(directory, kb, actor)
         return agent
+
+    @classmethod
+    def forget_saved(
+        cls, directory: str | Path, label: str, kb=None, actor: str | None = None
+    ) -> int:
+        """Drop ``label`` from the agent saved in ``directory`` (a category taught by
+        mistake) and save it, retracting the category's model facts in ``kb`` (logged
+        under ``actor``), all under :meth:`updating`; returns the views it had been
+        taught. The other categories answer exactly as before. An unknown ``label``
+        is a :class:`KeyError` naming the known ones, and nothing changes."""
+        if not cls.saved_in(directory):
+            raise FileNotFoundError(f"no perception model in {directory}")
+        with cls.updating(directory):
+            agent = cls.load(directory)
+            views = agent.learner.forget(label)
+            agent.save(directory, kb, actor)
+        return views
 
     @staticmethod
     @contextmanager

@@ -92,6 +92,17 @@ class LocalHDP:
 
     correct = teach
 
+    def forget(self, label: str) -> int:
+        """Drop ``label``'s local model (an expert's mistaken category); returns how
+        many views it had been taught. The other categories' models are independent
+        of it (one HDP per category, §4.3.2), so their bounds do not change."""
+        if label not in self.models:
+            known = ", ".join(self.models) or "none"
+            raise KeyError(f"no category {label!r} taught (known: {known})")
+        del self.models[label]
+        self._stack = None
+        return self.views.pop(label)
+
     def _stacked(self) -> tuple[list[str], np.ndarray, np.ndarray]:
         if self._stack is None:
             labels = self.categories

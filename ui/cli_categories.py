@@ -8,7 +8,8 @@ from synthetic views, :func:`perception.agent.synthetic_dictionary`), updates
 the same command is the correction after a wrong answer (§4.3.5: the
 category's model is updated with the view). ``ask CLOUD…`` names each cloud's
 category with the per-word bound of every category and records
-``(object, like_category, label)`` in the KB.
+``(object, like_category, label)`` in the KB. ``forget LABEL`` drops a category
+taught by mistake (:meth:`perception.agent.PerceptionAgent.forget_saved`).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from perception.agent import Answer, PerceptionAgent, synthetic_dictionary
 from perception.bow import Dictionary
 from perception.features import read_view
 from perception.io import Cloud
-from ui.cli_kb import require_directory, require_folder, user_errors
+from ui.cli_kb import Actor, require_directory, require_folder, user_errors
 from ui.cli_learn import KbUrl
 
 out = Console()
@@ -158,7 +159,27 @@ def _as_json(path: Path, name: str, answer: Answer) -> dict:
     }
 
 
+def forget(
+    label: Annotated[str, typer.Argument(help="The category to drop.")],
+    model: ModelDir = Path("perceive-model"),
+    kb: KbUrl = None,
+    actor: Actor = None,
+) -> None:
+    """Drop LABEL's model (a category taught by mistake) and its KB facts.
+
+    Every other category answers exactly as before (each has its own model).
+    The answers recorded for objects stay in the KB (`seewhy kb facts`)."""
+    with user_errors(), KnowledgeBase(kb) as store:
+        try:
+            views = PerceptionAgent.forget_saved(model, label, store, actor)
+        except KeyError as exc:
+            raise typer.BadParameter(exc.args[0], param_hint="LABEL") from None
+    left = ", ".join(PerceptionAgent.load(model).learner.views) or "no category"
+    out.print(f"forgot {label} ({_views(views)}); the model in {model} knows {left}")
+
+
 def register(group: typer.Typer) -> None:
-    """Add ``teach`` and ``ask`` to the ``seewhy perceive`` group."""
+    """Add ``teach``, ``ask`` and ``forget`` to the ``seewhy perceive`` group."""
     group.command("teach")(teach)
     group.command("ask")(ask)
+    group.command("forget")(forget)

@@ -212,6 +212,45 @@ def test_perceive_teach_again_rewrites_only_the_changed_facts(tmp_path, good_dir
     assert listed == {(p, o) for (s, p), (_, o) in live.items() if s == "category:bowl"}
 
 
+def test_perceive_forget_drops_one_category_and_only_its_own_facts(tmp_path, good_dir):
+    kb_url = f"sqlite:///{tmp_path / 'kb.db'}"
+    mine, other = tmp_path / "model", tmp_path / "other"
+    for model, label, cloud in ((mine, "bowl", "bowl"), (mine, "bwol", "plate"),
+                                (mine, "vase", "vase"), (other, "bwol", "bowl")):  # fmt: skip
+        options = ["--model", str(model), "--kb", kb_url, "--dictionary-size", "20"]
+        cloud = str(good_dir / f"{cloud}.pcd")
+        res = runner.invoke(app, ["perceive", "teach", label, cloud, *options])
+        assert res.exit_code == 0, res.output
+    # ``other`` saved last: category:bwol's facts are now other's, and stay
+    asked = PerceptionAgent.load(mine).answer(read_cloud(good_dir / "vase.pcd").points)
+    common = ["--model", str(mine), "--kb", kb_url, "--actor", "dr-typo"]
+    res = runner.invoke(app, ["perceive", "forget", "bwol", *common])
+    text = " ".join(res.output.split())
+    assert res.exit_code == 0 and "forgot bwol (1 view); the model in" in text, text
+    assert text.endswith("knows bowl, vase")
+    after = PerceptionAgent.load(mine).answer(read_cloud(good_dir / "vase.pcd").points)
+    assert after.scores == {c: s for c, s in asked.scores.items() if c != "bwol"}
+    with KnowledgeBase(kb_url) as kb:
+        blobs = {f["subject"]: Path(f["object"]) for f in kb.facts()
+                 if f["predicate"] == "local_hdp_model"}  # fmt: skip
+        assert blobs["category:bwol"].parent == other.resolve()
+        assert {s for s, b in blobs.items() if b.parent == mine.resolve()} == {
+            "category:bowl",
+            "category:vase",
+        }
+        assert kb.transactions()[-1].actor == "dr-typo"
+    res = runner.invoke(app, ["perceive", "forget", "bwol", "--model", str(other), "--kb", kb_url])
+    assert res.exit_code == 0 and "knows no category" in " ".join(res.output.split())
+    with KnowledgeBase(kb_url) as kb:
+        assert not [f for f in kb.facts() if f["subject"] == "category:bwol"]
+    res = runner.invoke(app, ["perceive", "forget", "plate", *common])
+    text = " ".join(res.output.split())
+    assert res.exit_code == 2 and "no category 'plate' taught (known: bowl, vase)" in text, text
+    res = runner.invoke(app, ["perceive", "forget", "bowl", "--model", str(tmp_path / "none")])
+    assert res.exit_code == 2 and "no perception model in" in res.output
+    assert not (tmp_path / ".none.lock").exists()
+
+
 def test_perceive_bad_input_is_refused_with_nothing_written(tmp_path, good_dir):
     kb_url = f"sqlite:///{tmp_path / 'kb.db'}"
     common = ["--model", str(tmp_path / "model"), "--kb", kb_url]

@@ -27,12 +27,22 @@ def dictionary(spins):
     return build_dictionary(spins, 40, seed=0)
 
 
-def test_local_hdp_recognises_held_out_instances(views, spins, dictionary):
-    learner = LocalHDP(dictionary.size)
-    feats = [Features(dictionary.encode(s), np.zeros(0)) for s in spins]
+@pytest.fixture(scope="module")
+def feats(spins, dictionary):
+    return [Features(dictionary.encode(s), np.zeros(0)) for s in spins]
+
+
+def taught(views, feats, instances: int) -> LocalHDP:
+    """A learner taught the views of each category's first ``instances`` instances."""
+    learner = LocalHDP(feats[0].bow.size)
     for v, f in zip(views, feats, strict=True):
-        if v.instance < 3:
+        if v.instance < instances:
             learner.teach(f, v.category)
+    return learner
+
+
+def test_local_hdp_recognises_held_out_instances(views, feats):
+    learner = taught(views, feats, 3)
     test = [(v, f) for v, f in zip(views, feats, strict=True) if v.instance == 3]
     acc = np.mean([learner.ask(f)[0] == v.category for v, f in test])
     assert acc >= 0.75
@@ -95,3 +105,14 @@ def test_a_failed_save_leaves_the_saved_agent_and_no_staging(
         agent.save(tmp_path / "model")
     assert PerceptionAgent.load(tmp_path / "model").learner.views == {"mug": 1}
     assert [p.name for p in tmp_path.iterdir()] == ["model"]
+
+
+def test_forgetting_a_category_leaves_every_other_bound_exactly(views, feats):
+    learner = taught(views, feats, 2)
+    before = [learner.scores(f) for f in feats]
+    assert learner.forget("plate") == 4
+    assert learner.categories == ["mug", "bottle", "hammer"] and "plate" not in learner.views
+    for f, was in zip(feats, before, strict=True):
+        assert learner.scores(f) == {c: s for c, s in was.items() if c != "plate"}
+    with pytest.raises(KeyError, match=r"'plate' taught \(known: mug, bottle, hammer\)"):
+        learner.forget("plate")

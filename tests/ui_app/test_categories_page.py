@@ -132,3 +132,24 @@ def test_refusals_leave_the_model_and_the_kb_as_they_were(
     assert "to ask: teach it first" in texts(at.warning)
     assert PerceptionAgent.load(model).learner.views == {"bowl": 1, "plate": 1}
     assert app_kb.facts() == before
+
+
+def test_forget_drops_a_category_under_the_experts_name(
+    open_page, app_kb: KnowledgeBase, model: Path
+) -> None:
+    vase = read_view(GOOD / "vase.pcd")
+    PerceptionAgent.teach_saved(model, "bwol", [(vase.points, vase.normals)], app_kb)  # a typo
+    at = open_page("categories", {ACTOR_KEY: "dr-typo"})
+    at.text_input(key="cat_model").set_value(str(model)).run()
+    assert list(at.dataframe[0].value["category"]) == ["bowl", "plate", "bwol"]
+    assert at.button(key="cat_forget_button").disabled
+    at.selectbox(key="cat_forget").set_value("bwol").run()
+    at.button(key="cat_forget_button").click().run()
+    assert not at.exception and not at.error, texts(at.error)
+    assert texts(at.success).startswith("Forgot bwol (1 view(s) taught).")
+    assert list(at.dataframe[0].value["category"]) == ["bowl", "plate"]
+    assert at.selectbox(key="cat_forget").options == ["bowl", "plate"]
+    assert PerceptionAgent.load(model).learner.views == {"bowl": 1, "plate": 1}
+    subjects = {f["subject"] for f in app_kb.facts()}
+    assert "category:bwol" not in subjects and {"category:bowl", "category:plate"} <= subjects
+    assert app_kb.transactions()[-1].actor == "dr-typo"

@@ -11,7 +11,7 @@ category's model and saves the model and its KB facts under the expert's name
 before is created, and teaching the right category after a wrong answer is the
 correction of §4.3.5. The first teach of a new directory builds its dictionary
 from synthetic views (:func:`perception.agent.synthetic_dictionary`), as the CLI
-does.
+does. *Forget* drops a category taught by mistake, as ``seewhy perceive forget``.
 """
 
 from __future__ import annotations
@@ -118,6 +118,33 @@ def teach(where: Path, label: str, cloud: Cloud) -> None:
     st.rerun()
 
 
+def forget(where: Path, label: str) -> None:
+    """Drop ``label`` from the model and its facts from the KB, under the expert's
+    name, and rerun; a refusal is shown and nothing changes."""
+    try:
+        views = PerceptionAgent.forget_saved(where, label, session.kb(), session.actor())
+    except KeyError as exc:
+        st.error(f"Not forgotten: {exc.args[0]}", icon=":material/block:")
+        return
+    except (FileNotFoundError, ModelFormatError, KBError, OSError) as exc:
+        st.error(f"Not forgotten: {exc}", icon=":material/block:")
+        return
+    session.flash(
+        f"Forgot {label} ({views} view(s) taught). The answers recorded for objects stay "
+        "in the KB (Facts page)."
+    )
+    st.rerun()
+
+
+def forget_section(where: Path, agent: PerceptionAgent) -> None:
+    """A category taught by mistake (a typo, a wrong name), dropped on request."""
+    with st.expander("Forget a category taught by mistake"):
+        st.caption("The other categories answer exactly as before: each has its own model.")
+        label = st.selectbox("Category", list(agent.learner.views), index=None, key="cat_forget")
+        if st.button("Forget", key="cat_forget_button", disabled=label is None):
+            forget(where, label)
+
+
 def render() -> None:
     """Draw the page."""
     st.title("Categories")
@@ -133,6 +160,7 @@ def render() -> None:
     if agent is not None:
         st.caption(f"The model in `{where}` knows:")
         st.dataframe(known_categories(agent), hide_index=True, width="stretch")
+        forget_section(where.expanduser(), agent)
     path, upload = cloud_inputs("cat")
     left, right = st.columns(2, vertical_alignment="bottom")
     object_id = left.text_input(
