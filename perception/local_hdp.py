@@ -165,3 +165,12 @@ class LocalHDP:
                 learner._model(label).load_state(dict(blob))
                 learner.views[label] = int(blob["views"])
         return learner
+
+
+def known_categories(learner: LocalHDP) -> list[dict]:
+    """One row per category ``learner`` knows, in teaching order: its name, the views
+    taught and the topics its model uses."""
+    topics = learner.n_topics()
+    return [
+        {"category": c, "taught_views": n, "topics": topics[c]} for c, n in learner.views.items()
+    ]

@@ -29,6 +29,7 @@ from perception.agent import Answer, PerceptionAgent, synthetic_dictionary
 from perception.bow import Dictionary
 from perception.features import read_view
 from perception.io import Cloud
+from perception.local_hdp import known_categories
 from ui.cli_kb import Actor, require_directory, require_folder, user_errors
 from ui.cli_learn import KbUrl
 
@@ -178,8 +179,29 @@ def forget(
     out.print(f"forgot {label} ({_views(views)}); the model in {model} knows {left}")
 
 
+def categories(
+    model: ModelDir = Path("perceive-model"),
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead.")] = False,
+) -> None:
+    """List the categories the model knows: taught views and topics of each."""
+    with user_errors():
+        if not PerceptionAgent.saved_in(model):
+            raise FileNotFoundError(f"no perception model in {model}")
+        learner = PerceptionAgent.load(model).learner
+    rows = known_categories(learner)
+    if as_json:
+        typer.echo(json.dumps(rows, indent=1))
+        return
+    out.print(f"{model} knows {len(rows)} categor{'y' if len(rows) == 1 else 'ies'}")
+    table = Table("category", "taught views", "topics", box=None)
+    for row in rows:
+        table.add_row(row["category"], str(row["taught_views"]), str(row["topics"]))
+    out.print(table)
+
+
 def register(group: typer.Typer) -> None:
-    """Add ``teach``, ``ask`` and ``forget`` to the ``seewhy perceive`` group."""
+    """Add ``teach``, ``ask``, ``forget`` and ``categories`` to ``seewhy perceive``."""
     group.command("teach")(teach)
     group.command("ask")(ask)
     group.command("forget")(forget)
+    group.command("categories")(categories)

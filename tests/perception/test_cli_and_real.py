@@ -243,12 +243,22 @@ def test_perceive_forget_drops_one_category_and_only_its_own_facts(tmp_path, goo
     assert res.exit_code == 0 and "knows no category" in " ".join(res.output.split())
     with KnowledgeBase(kb_url) as kb:
         assert not [f for f in kb.facts() if f["subject"] == "category:bwol"]
+    res = runner.invoke(app, ["perceive", "categories", "--model", str(mine), "--json"])
+    assert [(r["category"], r["taught_views"]) for r in json.loads(res.stdout)] == [
+        ("bowl", 1),
+        ("vase", 1),
+    ]
+    res = runner.invoke(app, ["perceive", "categories", "--model", str(mine)])
+    text = " ".join(res.stdout.split())
+    assert "knows 2 categories category taught views topics bowl 1 " in text and " vase 1 " in text
     res = runner.invoke(app, ["perceive", "forget", "plate", *common])
     text = " ".join(res.output.split())
     assert res.exit_code == 2 and "no category 'plate' taught (known: bowl, vase)" in text, text
     res = runner.invoke(app, ["perceive", "forget", "bowl", "--model", str(tmp_path / "none")])
     assert res.exit_code == 2 and "no perception model in" in res.output
     assert not (tmp_path / ".none.lock").exists()
+    res = runner.invoke(app, ["perceive", "categories", "--model", str(tmp_path / "none")])
+    assert res.exit_code == 2 and "no perception model in" in res.output
 
 
 def test_perceive_bad_input_is_refused_with_nothing_written(tmp_path, good_dir):

@@ -23,6 +23,7 @@ import streamlit as st
 
 from kb.errors import KBError
 from perception.agent import Answer, PerceptionAgent
+from perception.local_hdp import known_categories
 from perception.model_files import ModelFormatError
 from ui.app import session
 from ui.app.clouds import Cloud, cloud_inputs, read_chosen
@@ -50,15 +51,6 @@ def load_agent(where: Path) -> PerceptionAgent | None:
     except ModelFormatError as exc:
         st.error(str(exc), icon=":material/block:")
     return None
-
-
-def known_categories(agent: PerceptionAgent) -> list[dict]:
-    """One row per category the model knows: its taught views and its topics."""
-    topics = agent.learner.n_topics()
-    return [
-        {"category": c, "taught views": n, "topics": topics[c]}
-        for c, n in agent.learner.views.items()
-    ]
 
 
 def ranking(answer: Answer, agent: PerceptionAgent) -> list[dict]:
@@ -159,7 +151,12 @@ def render() -> None:
     agent = load_agent(where.expanduser())
     if agent is not None:
         st.caption(f"The model in `{where}` knows:")
-        st.dataframe(known_categories(agent), hide_index=True, width="stretch")
+        st.dataframe(
+            known_categories(agent.learner),
+            hide_index=True,
+            width="stretch",
+            column_config={"taught_views": "taught views"},
+        )
         forget_section(where.expanduser(), agent)
     path, upload = cloud_inputs("cat")
     left, right = st.columns(2, vertical_alignment="bottom")
