@@ -24,7 +24,7 @@ from ui.cli_kb import require_directory, require_folder, user_errors
 
 out = Console()
 data_app = typer.Typer(no_args_is_help=True, help="Synthetic data.")
-PERCEIVE_HELP = "Local-HDP category recognition: teach, ask, forget, list (§4.3.5); evaluate (§4.4)."
+PERCEIVE_HELP = "Local-HDP category recognition: teach, ask, forget (§4.3.5); evaluate (§4.4)."
 perceive_app = typer.Typer(no_args_is_help=True, help=PERCEIVE_HELP)
 
 
