@@ -91,6 +91,14 @@ def recognitions(facts: list[dict]) -> dict[str, Recognition]:
     return dict(sorted(found.items(), key=lambda kv: kv[1].fact_id))
 
 
+def local_hdp_answers(facts: list[dict]) -> dict[str, dict]:
+    """Each object's latest Local-HDP answer (``like_category``, from ``seewhy
+    perceive ask`` or the app's Categories page): the fact itself, by object,
+    oldest answer first."""
+    latest = {f["subject"]: f for f in facts if f["predicate"] == LIKE_CATEGORY}
+    return dict(sorted(latest.items(), key=lambda kv: kv[1]["id"]))
+
+
 @dataclass(frozen=True)
 class RecordedExplanation:
     """Why ``object_id`` is what the KB recorded, as the KB's arguments say now."""
@@ -161,6 +169,6 @@ def explain_recorded(kb, object_id: str) -> RecordedExplanation:
             "its visual words best; the bounds of the other categories were not recorded"
         )
         return RecordedExplanation(object_id, last["object"], "Local-HDP", text)
-    known = sorted(set(seen) | {f["subject"] for f in facts if f["predicate"] == LIKE_CATEGORY})
+    known = sorted(set(seen) | set(local_hdp_answers(facts)))
     listed = ", ".join(known[:20]) + (" …" if len(known) > 20 else "") if known else "none"
     raise NotFoundError(f"no recognition of {object_id!r} in the KB; recognised: {listed}")

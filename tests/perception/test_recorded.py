@@ -9,7 +9,7 @@ from kb.errors import NotFoundError
 from kb.store import KnowledgeBase
 from learners.aabl import AABL
 from perception.recognise import FRAMEWORK, PartFact
-from perception.recorded import explain_recorded, recognitions
+from perception.recorded import explain_recorded, local_hdp_answers, recognitions
 
 
 def _fact(i, s, p, o, c=None):
@@ -74,3 +74,16 @@ def test_a_local_hdp_answer_without_its_bounds_says_so(kb) -> None:
     assert explained.method == "Local-HDP" and explained.scores is None
     assert "vase: bowl (confidence 0.54)" in explained.text
     assert "the bounds of the other categories were not recorded" in explained.text
+
+
+def test_local_hdp_answers_keep_each_objects_latest_in_the_order_asked() -> None:
+    facts = [
+        _fact(1, "vase", "like_category", "bowl", 0.54),
+        _fact(2, "cup", "like_category", "mug", 0.61),
+        _fact(3, "cup", "recognised_as", "cup"),
+        _fact(4, "vase", "like_category", "vase", 0.7),
+    ]
+    answers = local_hdp_answers(facts)
+    assert list(answers) == ["cup", "vase"]
+    assert (answers["vase"]["object"], answers["vase"]["confidence"]) == ("vase", 0.7)
+    assert local_hdp_answers([f for f in facts if f["predicate"] != "like_category"]) == {}

@@ -65,6 +65,7 @@ def test_the_first_teach_creates_the_model_and_logs_its_facts_under_the_expert(
     at = open_page("categories", {ACTOR_KEY: "dr-bowl"})
     at.text_input(key="cat_model").set_value(str(where)).run()
     assert f"No model in `{where}` yet" in texts(at.caption)
+    assert "No Local-HDP answer is recorded in this KB yet." in texts(at.caption)
     assert not at.dataframe
     click(at, "teach", path=str(GOOD / "bowl.pcd"), label=" bowl ")
     assert not at.error, texts(at.error)
@@ -106,6 +107,10 @@ def test_ask_records_the_answer_and_teaching_the_right_category_corrects_it(
     click(at, "ask")
     assert [s.value.split("**")[1] for s in at.success] == ["vase"]
     assert explain_recorded(app_kb, "thing").text.startswith("thing: vase")
+    listed = at.dataframe[-1].value  # "Asked before": the latest answer of each object
+    assert list(listed["object"]) == ["thing"] and list(listed["category"]) == ["vase"]
+    at.selectbox(key="cat_recall").set_value("thing").run()
+    assert [i.value for i in at.info] == [explain_recorded(app_kb, "thing").text]
 
 
 def test_refusals_leave_the_model_and_the_kb_as_they_were(

@@ -4,8 +4,9 @@ directory.
 
 *Ask* names the cloud's category, gives every known category's per-word bound,
 best first, with its confidence, and records the answer in the KB
-(``like_category`` and ``local_hdp_bounds``), so that the See page and ``seewhy
-why NAME --object`` explain it again later. *Teach* adds the cloud to a
+(``like_category`` and ``local_hdp_bounds``); *Asked before* lists the KB's
+Local-HDP answers and explains any of them again from what was recorded with it,
+as ``seewhy why NAME --object`` does. *Teach* adds the cloud to a
 category's model and saves the model and its KB facts under the expert's name
 (:meth:`perception.agent.PerceptionAgent.teach_saved`): a category never taught
 before is created, and teaching the right category after a wrong answer is the
@@ -25,6 +26,7 @@ from kb.errors import KBError
 from perception.agent import Answer, PerceptionAgent
 from perception.local_hdp import known_categories
 from perception.model_files import ModelFormatError
+from perception.recorded import explain_recorded, local_hdp_answers
 from ui.app import session
 from ui.app.clouds import Cloud, cloud_inputs, read_chosen
 
@@ -137,6 +139,45 @@ def forget_section(where: Path, agent: PerceptionAgent) -> None:
             forget(where, label)
 
 
+def asked_before() -> None:
+    """The KB's Local-HDP answers, each explained again on request from what was
+    recorded with it (:func:`perception.recorded.explain_recorded`)."""
+    st.subheader("Asked before")
+    answers = local_hdp_answers(session.kb().facts())
+    if not answers:
+        st.caption("No Local-HDP answer is recorded in this KB yet.")
+        return
+    st.dataframe(
+        [{"object": o, "category": f["object"], "confidence": f["confidence"]}
+         for o, f in answers.items()],
+        hide_index=True,
+        width="stretch",
+        column_config={"confidence": st.column_config.NumberColumn(format="%.2f")},
+    )  # fmt: skip
+    again = st.selectbox("Why is it that?", list(answers), index=None, key="cat_recall")
+    if again is not None:
+        with session.refusals():
+            st.info(explain_recorded(session.kb(), again).text, icon=":material/help:")
+
+
+def act(where: Path, agent: PerceptionAgent | None, path: str, upload, object_id: str,
+        label: str | None) -> None:  # fmt: skip
+    """Teach the chosen cloud as ``label`` or, with ``label`` None, ask for it."""
+    if label == "":
+        st.warning("Type the category to teach first.", icon=":material/info:")
+        return
+    if label is None and agent is None:
+        st.warning(f"No model in `{where}` to ask: teach it first.", icon=":material/info:")
+        return
+    cloud = read_chosen(path, upload)
+    if cloud is None:
+        return
+    if label is not None:
+        teach(where, label, cloud)
+    elif agent is not None:
+        ask(agent, cloud, object_id or cloud.stem)
+
+
 def render() -> None:
     """Draw the page."""
     st.title("Categories")
@@ -147,8 +188,9 @@ def render() -> None:
         "the directory of `seewhy perceive teach` (`seewhy demo` saves `<out>/perceive-model`)."
     )
     session.show_flash()
-    where = Path(st.text_input("Model directory", value=default_model(), key="cat_model").strip())
-    agent = load_agent(where.expanduser())
+    typed = st.text_input("Model directory", value=default_model(), key="cat_model")
+    where = Path(typed.strip()).expanduser()
+    agent = load_agent(where)
     if agent is not None:
         st.caption(f"The model in `{where}` knows:")
         st.dataframe(
@@ -157,7 +199,7 @@ def render() -> None:
             width="stretch",
             column_config={"taught_views": "taught views"},
         )
-        forget_section(where.expanduser(), agent)
+        forget_section(where, agent)
     path, upload = cloud_inputs("cat")
     left, right = st.columns(2, vertical_alignment="bottom")
     object_id = left.text_input(
@@ -168,21 +210,10 @@ def render() -> None:
         "Category to teach", key="cat_label", placeholder="a known category or a new one"
     ).strip()
     taught = right.button("Teach", key="cat_teach")
-    if not (asked or taught):
-        return
-    if taught and not label:
-        st.warning("Type the category to teach first.", icon=":material/info:")
-        return
-    if asked and agent is None:
-        st.warning(f"No model in `{where}` to ask: teach it first.", icon=":material/info:")
-        return
-    cloud = read_chosen(path, upload)
-    if cloud is None:
-        return
-    if taught:
-        teach(where.expanduser(), label, cloud)
-    elif agent is not None:
-        ask(agent, cloud, object_id.strip() or cloud.stem)
+    if asked or taught:
+        act(where, agent, path, upload, object_id.strip(), label if taught else None)
+    st.divider()
+    asked_before()
 
 
 render()
