@@ -30,9 +30,15 @@ from pathlib import Path
 import numpy as np
 
 from perception.bow import Dictionary, build_dictionary
-from perception.features import DescriptorConfig, Features, view_spin_images
+from perception.features import (
+    DescriptorConfig,
+    Features,
+    keypoint_spin_images,
+    view_spin_images,
+)
 from perception.local_hdp import LocalHDP
 from perception.model_files import reading_model
+from perception.word_evidence import WordEvidence, word_log_probs
 
 #: The KB predicates of a saved agent's categories (subject ``category:<label>``).
 MODEL_FACTS = ("local_hdp_model", "taught_views")
@@ -109,10 +115,16 @@ class PerceptionAgent:
     def new(cls, dictionary: Dictionary, config: DescriptorConfig | None = None) -> PerceptionAgent:
         return cls(dictionary, LocalHDP(dictionary.size), config or DescriptorConfig())
 
+    def _words(
+        self, points: np.ndarray, normals: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The view's keypoints (indices into ``points``) and the visual word of each."""
+        keys, spins = keypoint_spin_images(points, self.config, normals)
+        return keys, self.dictionary.assign(spins)
+
     def features(self, points: np.ndarray, normals: np.ndarray | None = None) -> Features:
         """The view's bag of words; ``normals``: the cloud's own, else estimated."""
-        bow = self.dictionary.encode(view_spin_images(points, self.config, normals))
-        return Features(bow, np.zeros(0))
+        return Features(self.dictionary.count(self._words(points, normals)[1]), np.zeros(0))
 
     def teach(self, points: np.ndarray, label: str, normals: np.ndarray | None = None) -> None:
         """Teach: the view belongs to ``label`` (a new category is created when unknown)."""
@@ -130,8 +142,22 @@ class PerceptionAgent:
 
     def answer(self, points: np.ndarray, normals: np.ndarray | None = None) -> Answer:
         """:meth:`ask` as an :class:`Answer` (categories ranked, confidences, margin)."""
-        scores = self.ask(points, normals)[1]
-        return Answer(dict(sorted(scores.items(), key=lambda kv: -kv[1])))
+        return self.explained(points, normals)[0]
+
+    def explained(
+        self, points: np.ndarray, normals: np.ndarray | None = None
+    ) -> tuple[Answer, WordEvidence | None]:
+        """The :class:`Answer` and where on the view it comes from: each keypoint's
+        evidence for the answer over the runner-up (:mod:`perception.word_evidence`;
+        None when fewer than two categories are known)."""
+        keys, words = self._words(points, normals)
+        scores = self.learner.scores(Features(self.dictionary.count(words), np.zeros(0)))
+        answer = Answer(dict(sorted(scores.items(), key=lambda kv: -kv[1])))
+        if answer.margin is None:
+            return answer, None
+        best, second = list(answer.scores)[:2]
+        lp = [word_log_probs(self.learner.models[c]) for c in (best, second)]
+        return answer, WordEvidence(best, second, points[keys], lp[0][words] - lp[1][words])
 
     def record(self, kb, object_id: str, answer: Answer) -> float | None:
         """Record ``(object_id, like_category, label)`` in ``kb`` (a KB or one of its

@@ -27,12 +27,19 @@ class Dictionary:
     def size(self) -> int:
         return len(self.words)
 
+    def assign(self, descriptors: np.ndarray) -> np.ndarray:
+        """The visual word of each descriptor: the index of the nearest word."""
+        if len(descriptors) == 0:
+            return np.zeros(0, dtype=np.intp)
+        return self._tree.query(descriptors)[1]
+
     def encode(self, descriptors: np.ndarray) -> np.ndarray:
         """Bag of words: how many descriptors fall nearest to each word."""
-        if len(descriptors) == 0:
-            return np.zeros(self.size)
-        _, idx = self._tree.query(descriptors)
-        return np.bincount(idx, minlength=self.size).astype(float)
+        return self.count(self.assign(descriptors))
+
+    def count(self, words: np.ndarray) -> np.ndarray:
+        """Bag of words of the word indices ``words`` (:meth:`assign`)."""
+        return np.bincount(words, minlength=self.size).astype(float)
 
 
 def build_dictionary(

@@ -57,10 +57,20 @@ def view_spin_images(
     """Spin images at the voxel-grid keypoints of one view (§4.3.1), computed on
     the original cloud: array (n_keypoints, (w+1)(2w+1)). ``normals``: the
     cloud's own surface normals (a whole model's), else estimated."""
+    return keypoint_spin_images(points, config, normals)[1]
+
+
+def keypoint_spin_images(
+    points: np.ndarray,
+    config: DescriptorConfig = DescriptorConfig(),
+    normals: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`view_spin_images` with the keypoints they describe: (indices into
+    ``points``, spin images), one row each."""
     diag = length_unit(points, config.unit)
     normals = surface_normals(points, normals, config.normal_k)
     keys = voxel_keypoints(points, config.voxel * diag)
-    return spin_images(
+    spins = spin_images(
         points,
         normals,
         keys,
@@ -69,6 +79,7 @@ def view_spin_images(
         config.support_angle_cos,
         tree=cKDTree(points),
     )
+    return keys, spins
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ is known, the wrongly segmented points are drawn in red.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,12 +25,15 @@ PALETTE = ("tab:blue", "tab:green", "tab:orange", "tab:purple", "tab:cyan", "tab
 @dataclass(frozen=True)
 class Drawn:
     """One object to draw: its points, the predicted part of each point, and
-    optionally the true part of each point and a title."""
+    optionally the true part of each point, a title and fixed colours."""
 
     points: np.ndarray
     predicted: Sequence[str]
     truth: Sequence[str] | None = None
     title: str = ""
+    colours: Mapping[str, str] | None = None
+    """A fixed colour per label (and legend order); else the palette, in order of
+    appearance."""
 
 
 def recognised(points: np.ndarray, seen, name: str) -> Drawn:
@@ -38,6 +41,15 @@ def recognised(points: np.ndarray, seen, name: str) -> Drawn:
     ``<part> like a <category>``, titled ``<name>: <category>``."""
     parts = [f"{part} like a {category}" for category, part in seen.segmentation.point_parts()]
     return Drawn(points, parts, None, f"{name}: {seen.category or 'unknown'}")
+
+
+def word_leaning(evidence, name: str) -> Drawn:
+    """A :class:`perception.word_evidence.WordEvidence` as a drawing: the view's
+    keypoints coloured by the category their visual word leans to, titled with the
+    answer."""
+    colours = dict(zip(evidence.names, ("tab:blue", "tab:orange", "silver"), strict=True))
+    title = f"{name}: {evidence.best}"
+    return Drawn(evidence.keypoints, evidence.leaning(), None, title, colours)
 
 
 def render_segmentations(objects: Sequence[Drawn], path: str | Path, columns: int = 5) -> Path:
@@ -54,9 +66,12 @@ def render_segmentations(objects: Sequence[Drawn], path: str | Path, columns: in
             if obj.truth is None
             else predicted != np.asarray(obj.truth, dtype=object)
         )
-        for i, name in enumerate(dict.fromkeys(predicted.tolist())):
+        names = dict.fromkeys(predicted.tolist())
+        colours = obj.colours or {n: PALETTE[i % len(PALETTE)] for i, n in enumerate(names)}
+        for name, colour in colours.items():
             sel = (predicted == name) & ~wrong
-            ax.scatter(*local[sel].T, s=1.5, c=PALETTE[i % len(PALETTE)], label=name)
+            if sel.any():
+                ax.scatter(*local[sel].T, s=1.5, c=colour, label=name)
         if wrong.any():
             ax.scatter(*local[wrong].T, s=2.5, c="red", label="wrong")
         ax.set_title(obj.title, fontsize=9)

@@ -30,6 +30,8 @@ from perception.bow import Dictionary
 from perception.features import read_view
 from perception.io import Cloud
 from perception.local_hdp import known_categories
+from perception.render import render_segmentations, word_leaning
+from perception.word_evidence import WordEvidence
 from ui.cli_kb import Actor, require_directory, require_folder, user_errors
 from ui.cli_learn import KbUrl
 
@@ -101,13 +103,20 @@ def ask(
     object_id: Annotated[
         str, typer.Option("--id", help="Object name in the KB (one cloud; default: its stem).")
     ] = "",
+    png: Annotated[
+        Path | None,
+        typer.Option("--png", help="Draw each cloud's keypoints by the category they lean to."),
+    ] = None,
 ) -> None:
     """Name each cloud's category, say why, and record the answer in the KB.
 
-    Why: every category's per-word bound, best first. The KB gets the fact
-    (object, like_category, label) with its confidence; the object is the
-    cloud's file name without its suffix, or --id."""
+    Why: every category's per-word bound, best first, and how many keypoints
+    have visual words likelier under the answer than under the runner-up
+    (perception.word_evidence; --png draws them). The KB gets the fact (object,
+    like_category, label) with its confidence; the object is the cloud's file
+    name without its suffix, or --id."""
     require_directory(json_file, "--json")
+    require_directory(png, "--png")
     if object_id and len(clouds) > 1:
         raise typer.BadParameter("names one object; give one cloud with it", param_hint="--id")
     with user_errors():
@@ -119,22 +128,27 @@ def ask(
             )
         agent = PerceptionAgent.load(model)
         answers = [
-            (path, agent.answer(cloud.points, cloud.normals))
+            (path, *agent.explained(cloud.points, cloud.normals))
             for path, cloud in _progress(views, "asking")
         ]
         with (
             KnowledgeBase(kb) as store,
             store.transaction(source="perception", note="seewhy perceive ask") as tx,
         ):
-            for path, answer in answers:
+            for path, answer, _ in answers:
                 agent.record(tx, object_id or path.stem, answer)
     taught, topics = agent.learner.views, agent.learner.n_topics()
-    for path, answer in answers:
+    for path, answer, evidence in answers:
         out.print(answer.text(path.name, taught), highlight=False)
+        if evidence is not None:
+            out.print(f"  {evidence.text()}", highlight=False)
         out.print(_ranking(answer, taught, topics))
     if json_file is not None:
-        doc = [_as_json(path, object_id or path.stem, answer) for path, answer in answers]
+        doc = [_as_json(path, object_id or path.stem, a, e) for path, a, e in answers]
         json_file.write_text(json.dumps(doc, indent=1) + "\n")
+    drawn = [word_leaning(e, path.name) for path, _, e in answers if e is not None]
+    if png is not None and drawn:
+        out.print(f"keypoints by the category they lean to: {render_segmentations(drawn, png)}")
 
 
 def _ranking(answer: Answer, taught: dict[str, int], topics: dict[str, int]) -> Table:
@@ -149,7 +163,7 @@ def _ranking(answer: Answer, taught: dict[str, int], topics: dict[str, int]) -> 
     return table
 
 
-def _as_json(path: Path, name: str, answer: Answer) -> dict:
+def _as_json(path: Path, name: str, answer: Answer, evidence: WordEvidence | None) -> dict:
     return {
         "cloud": str(path),
         "object": name,
@@ -157,6 +171,7 @@ def _as_json(path: Path, name: str, answer: Answer) -> dict:
         "confidence": answer.confidences[answer.label],
         "margin": answer.margin,
         "scores": answer.scores,
+        "evidence": None if evidence is None else evidence.to_dict(),
     }
 
 

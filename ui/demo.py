@@ -53,6 +53,7 @@ from perception.agent import PerceptionAgent, synthetic_dictionary
 from perception.real_views import read_scans, rotated_crops
 from perception.recognise import FRAMEWORK as SEE_FRAMEWORK
 from perception.recognise import Recogniser, add_expert_argument, occlude
+from perception.render import render_segmentations, word_leaning
 from perception.synthetic import generate_dataset
 from reasoning import extensions
 from reasoning.explain import explain
@@ -166,10 +167,11 @@ def _real_scans(store: KnowledgeBase, model_dir: Path, quick: bool) -> None:
             for view in rotated_crops(points, rng, 2):
                 agent.teach(view, name)
                 progress.advance(task)
-        answers = {}
+        explained = {}
         for name, points in clouds.items():
-            answers[name] = agent.answer(rotated_crops(points, rng, 1)[0])
+            explained[name] = agent.explained(rotated_crops(points, rng, 1)[0])
             progress.advance(task)
+    answers = {name: answer for name, (answer, _) in explained.items()}
     with store.transaction(source="perception", note="demo: real scans asked") as tx:
         for name, answer in answers.items():
             agent.record(tx, f"demo-real-{name}", answer)
@@ -183,9 +185,13 @@ def _real_scans(store: KnowledgeBase, model_dir: Path, quick: bool) -> None:
         + f"; model saved to {model_dir}"
     )
     closest = min(answers, key=lambda n: answers[n].margin)
-    out.print(Panel(answers[closest].text(f"a new view of {closest}", agent.learner.views),
-                    title=f"the closest call: {closest} → {answers[closest].label}",
-                    expand=False))  # fmt: skip
+    answer, evidence = explained[closest]
+    picture = render_segmentations(
+        [word_leaning(evidence, f"a new view of {closest}")], model_dir.parent / "real-closest.png"
+    )
+    why = answer.text(f"a new view of {closest}", agent.learner.views)
+    title = f"the closest call: {closest} → {answer.label}"
+    out.print(Panel(f"{why}\n{evidence.text()} (drawn in {picture})", title=title, expand=False))
 
 
 def _expert(store: KnowledgeBase, rec: Recogniser) -> None:

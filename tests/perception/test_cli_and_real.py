@@ -143,10 +143,10 @@ def test_recognition_demo_on_real_good_clouds(good_dir, tmp_path):
         )
         assert res.exit_code == 0, res.output
     asked = [str(files["asked", n, i]) for n in names for i in range(3)]
-    res = runner.invoke(
-        app, ["perceive", "ask", *asked, *common, "--json", str(tmp_path / "a.json")]
-    )
+    out = ["--json", str(tmp_path / "a.json"), "--png", str(tmp_path / "a.png")]
+    res = runner.invoke(app, ["perceive", "ask", *asked, *common, *out])
     assert res.exit_code == 0, res.output
+    assert (tmp_path / "a.png").read_bytes()[:4] == b"\x89PNG"
     answers = json.loads((tmp_path / "a.json").read_text())
     truth = [n for n in names for _ in range(3)]
     accuracy = np.mean([a["label"] == t for a, t in zip(answers, truth, strict=True)])
@@ -155,6 +155,12 @@ def test_recognition_demo_on_real_good_clouds(good_dir, tmp_path):
         best = max(a["scores"], key=a["scores"].get)
         assert a["label"] == best and 0 < a["confidence"] <= 1 and a["margin"] >= 0
         assert f"{a['object']}.pcd: {a['label']} (confidence" in " ".join(res.output.split())
+        ev = a["evidence"]  # where on the cloud: the answer against the runner-up
+        assert (ev["best"], ev["second"]) == tuple(a["scores"])[:2]
+        assert ev["for_best"] + ev["for_second"] <= ev["keypoints"]
+        assert f"of its {ev['keypoints']} keypoints, {ev['for_best']} have" in " ".join(
+            res.output.split()
+        )
     with KnowledgeBase(kb_url) as kb:
         facts = kb.facts()
         asked_in = {e.txid for e in kb.history() if e.op == "add_fact"

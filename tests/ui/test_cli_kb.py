@@ -109,6 +109,8 @@ def test_demo_runs_twice_on_the_same_kb(kb_url, tmp_path):
     assert store.facts("demo-mug")
     # 3b: Local-HDP on the seven real scans; two runs leave one model fact of each kind
     assert "asked a new view of each:" in text and "the closest call:" in text
+    assert "keypoints, " in text and "have visual words likelier under" in text
+    assert (tmp_path / "out" / "real-closest.png").read_bytes()[:4] == b"\x89PNG"
     answers = [f for f in store.facts() if f["subject"].startswith("demo-real-")]
     assert len(answers) == 2 * 7 * 2  # per answer: its bounds, then its category
     assert {f["predicate"] for f in answers} == {"like_category", "local_hdp_bounds"}

@@ -98,6 +98,9 @@ def test_ask_records_the_answer_and_teaching_the_right_category_corrects_it(
     assert sorted(ranked["category"]) == sorted(TAUGHT) and ranked["category"].iloc[0] == wrong
     assert abs(ranked["confidence"].sum() - 1) < 1e-9
     assert f"the {wrong} model, taught 1 view, explains its visual words best" in texts(at.markdown)
+    assert "Where on the cloud: of its " in texts(at.markdown)
+    (image,) = at.image  # the keypoints by the category their word leans to
+    assert image.value and image.value[0].endswith(".png")
     assert [f["object"] for f in app_kb.facts("thing") if f["predicate"] == LIKE_CATEGORY] == [
         wrong
     ]

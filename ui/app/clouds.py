@@ -13,6 +13,7 @@ import streamlit as st
 
 from perception.features import read_view
 from perception.io_checks import CloudFormatError
+from perception.render import Drawn, render_segmentations
 
 SUFFIXES = ("pcd", "ply", "xyz")
 
@@ -77,3 +78,9 @@ def read_upload(upload) -> Cloud | None:
         path = Path(tmp) / f"cloud{suffix}"
         path.write_bytes(upload.getvalue())
         return _read(path, upload.name)
+
+
+def png(drawn: Drawn) -> bytes:
+    """``drawn`` as PNG bytes (:func:`perception.render.render_segmentations`)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        return render_segmentations([drawn], Path(tmp) / "p.png").read_bytes()

@@ -27,8 +27,9 @@ from perception.agent import Answer, PerceptionAgent
 from perception.local_hdp import known_categories
 from perception.model_files import ModelFormatError
 from perception.recorded import explain_recorded, local_hdp_answers
+from perception.render import word_leaning
 from ui.app import session
-from ui.app.clouds import Cloud, cloud_inputs, read_chosen
+from ui.app.clouds import Cloud, cloud_inputs, png, read_chosen
 
 MODEL_ENV = "SEEWHY_PERCEIVE_MODEL"
 DEFAULT_MODEL = "perceive-model"  # as `seewhy perceive teach --model`; the demo: <out>/…
@@ -64,10 +65,22 @@ def ranking(answer: Answer, agent: PerceptionAgent) -> list[dict]:
     ]
 
 
+def show_ranking(answer: Answer, agent: PerceptionAgent) -> None:
+    st.dataframe(
+        ranking(answer, agent),
+        hide_index=True,
+        width="stretch",
+        column_config={
+            "nats per word": st.column_config.NumberColumn(format="%.3f"),
+            "confidence": st.column_config.NumberColumn(format="%.2f"),
+        },
+    )
+
+
 def ask(agent: PerceptionAgent, cloud: Cloud, object_id: str) -> None:
     """Answer for ``cloud``, record the answer under ``object_id`` and show why."""
     with st.spinner("Describing the cloud and asking every category's model…"):
-        answer = agent.answer(cloud.points, cloud.normals)
+        answer, evidence = agent.explained(cloud.points, cloud.normals)
     if answer.label is None:
         st.warning("The model knows no category yet.", icon=":material/help:")
         return
@@ -81,15 +94,16 @@ def ask(agent: PerceptionAgent, cloud: Cloud, object_id: str) -> None:
             icon=":material/visibility:",
         )
         st.markdown(answer.text(f"`{object_id}`", agent.learner.views))
-        st.dataframe(
-            ranking(answer, agent),
-            hide_index=True,
-            width="stretch",
-            column_config={
-                "nats per word": st.column_config.NumberColumn(format="%.3f"),
-                "confidence": st.column_config.NumberColumn(format="%.2f"),
-            },
-        )
+        if evidence is None:
+            show_ranking(answer, agent)
+        else:
+            left, right = st.columns([3, 2])
+            with left:
+                st.markdown(f"Where on the cloud: {evidence.text()}.")
+                show_ranking(answer, agent)
+            with right, st.spinner("Drawing the keypoints…"):
+                caption = "Keypoints by the category their visual word leans to"
+                st.image(png(word_leaning(evidence, cloud.name)), caption=caption)
         st.caption(
             "Recorded in the KB. Wrong? Type the right category and *Teach* this cloud: "
             "that is the correction (§4.3.5)."

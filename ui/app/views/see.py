@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import os
 import re
-import tempfile
 from pathlib import Path
 
 import streamlit as st
@@ -21,9 +20,9 @@ import streamlit as st
 from kb.errors import KBError, NotFoundError
 from perception.recognise import FRAMEWORK, Recogniser, Seen
 from perception.recorded import explain_recorded, recognitions
-from perception.render import recognised, render_segmentations
+from perception.render import recognised
 from ui.app import session
-from ui.app.clouds import Cloud, cloud_inputs, read_chosen
+from ui.app.clouds import Cloud, cloud_inputs, png, read_chosen
 
 # Bare strings at module level would be drawn on the page (Streamlit's "magic"),
 # so these constants are documented with comments.
@@ -72,15 +71,6 @@ def load_recogniser(model: str) -> Recogniser | None:
     return None
 
 
-def picture(cloud: Cloud, seen: Seen) -> bytes:
-    """PNG of the segmented parts, one colour per part, titled with the category."""
-    with tempfile.TemporaryDirectory() as tmp:
-        drawn = render_segmentations(
-            [recognised(cloud.points, seen, cloud.name)], Path(tmp) / "p.png"
-        )
-        return drawn.read_bytes()
-
-
 def _escape(text: str) -> str:
     """``text`` shown literally in markdown (argument names may hold ``_`` or ``*``)."""
     return re.sub(r"([\\`*_{}\[\]<>#|~])", r"\\\1", text)
@@ -121,7 +111,8 @@ def show(cloud: Cloud, object_id: str, seen: Seen) -> None:
             column_config={"score": st.column_config.NumberColumn(format="%.2f")},
         )
     with right, st.spinner("Drawing the parts…"):
-        st.image(picture(cloud, seen), caption="Segmented parts", width="stretch")
+        drawn = recognised(cloud.points, seen, cloud.name)
+        st.image(png(drawn), caption="Segmented parts", width="stretch")
 
 
 def recognised_before(facts: list[dict]) -> list[dict]:
