@@ -16,6 +16,12 @@ taught before any view is asked. Methods, on the same views:
   neighbour (χ²): the peer that leads offline on the synthetic set;
 * ``good_nn`` — GOOD + nearest neighbour (χ²).
 
+For the two Local-HDP methods, "evidence agrees" is the share of asked views
+whose keypoint evidence (:mod:`perception.word_evidence`: each keypoint's word,
+likelier under the answer's model or under the runner-up's) sides with the
+answer, i.e. how often the picture ``perceive ask --png`` draws tells the same
+story as the bound that decided.
+
     .venv/bin/python bench/real_good.py --json bench/real_good.json
 """
 
@@ -41,6 +47,7 @@ from perception.features import Features, view_good, view_spin_images  # noqa: E
 from perception.local_hdp import LocalHDP  # noqa: E402
 from perception.peers import NearestNeighbour  # noqa: E402
 from perception.real_views import read_scans, rotated_crops  # noqa: E402
+from perception.word_evidence import weigh  # noqa: E402
 
 GOOD = _HERE.parent / "data" / "pointclouds" / "good"
 REFERENCE = "local_hdp_synthetic"
@@ -68,20 +75,29 @@ def one_draw(clouds: dict[str, np.ndarray], seed: int, args, synthetic: Dictiona
         "good_nn": (NearestNeighbour("good"), "synthetic"),
     }
     answers: dict[str, list[tuple[str, str]]] = {m: [] for m in methods}
+    agrees: dict[str, list[bool]] = {  # does the keypoint evidence side with the answer?
+        m: [] for m, (learner, _) in methods.items() if isinstance(learner, LocalHDP)
+    }
     for stage in ("taught", "asked"):
         for name, spins, good in described[stage]:
-            bags = {d: dictionary.encode(spins) for d, dictionary in dictionaries.items()}
-            for method, (learner, words) in methods.items():
-                x = Features(bags[words], good)
+            words = {d: dictionary.assign(spins) for d, dictionary in dictionaries.items()}
+            for method, (learner, vocabulary) in methods.items():
+                x = Features(dictionaries[vocabulary].count(words[vocabulary]), good)
                 if stage == "taught":
                     learner.teach(x, name)
-                else:
-                    answers[method].append((name, learner.ask(x)[0]))
+                    continue
+                label, scores = learner.ask(x)
+                answers[method].append((name, label))
+                if method in agrees:
+                    ranked = dict(sorted(scores.items(), key=lambda kv: -kv[1]))
+                    ev = weigh(learner, ranked, words[vocabulary], np.zeros((len(spins), 3)))
+                    agrees[method].append(ev.per_keypoint >= 0)
     return {
         m: {
             "accuracy": float(np.mean([t == a for t, a in pairs])),
             "errors": [f"{t} → {a}" for t, a in pairs if t != a],
         }
+        | ({"evidence_agrees": float(np.mean(agrees[m]))} if m in agrees else {})
         for m, pairs in answers.items()
     }
 
@@ -107,12 +123,16 @@ def main() -> None:
     for m in methods:
         acc = np.array([draws[s][m]["accuracy"] for s in args.seeds])
         summary[m] = {"accuracy": float(acc.mean()), "std": float(acc.std())}
+        if "evidence_agrees" in draws[args.seeds[0]][m]:
+            agree = [draws[s][m]["evidence_agrees"] for s in args.seeds]
+            summary[m]["evidence_agrees"] = float(np.mean(agree))
     table = Table(
         title=f"{len(clouds)} real GOOD objects, {args.taught} taught + 3 asked views each "
         f"(crops keep ≥ {args.keep:.0%}), {len(args.seeds)} draws, "
         f"{args.dictionary_size}-word dictionaries"
     )
-    for col in ("method", "accuracy", "worst draw", "best draw", "vs " + REFERENCE):
+    for col in ("method", "accuracy", "worst draw", "best draw", "vs " + REFERENCE,
+                "evidence agrees"):  # fmt: skip
         table.add_column(col, justify="right")
     ref = summary[REFERENCE]["accuracy"]
     for m in methods:
@@ -123,6 +143,7 @@ def main() -> None:
             f"{min(acc):.3f}",
             f"{max(acc):.3f}",
             f"{summary[m]['accuracy'] / ref:.2f}×",
+            f"{summary[m]['evidence_agrees']:.3f}" if "evidence_agrees" in summary[m] else "",
         )
     out.print(table)
     for m in methods:

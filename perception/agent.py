@@ -38,7 +38,7 @@ from perception.features import (
 )
 from perception.local_hdp import LocalHDP
 from perception.model_files import reading_model
-from perception.word_evidence import WordEvidence, word_log_probs
+from perception.word_evidence import WordEvidence, weigh
 
 #: The KB predicates of a saved agent's categories (subject ``category:<label>``).
 MODEL_FACTS = ("local_hdp_model", "taught_views")
@@ -153,11 +153,7 @@ class PerceptionAgent:
         keys, words = self._words(points, normals)
         scores = self.learner.scores(Features(self.dictionary.count(words), np.zeros(0)))
         answer = Answer(dict(sorted(scores.items(), key=lambda kv: -kv[1])))
-        if answer.margin is None:
-            return answer, None
-        best, second = list(answer.scores)[:2]
-        lp = [word_log_probs(self.learner.models[c]) for c in (best, second)]
-        return answer, WordEvidence(best, second, points[keys], lp[0][words] - lp[1][words])
+        return answer, weigh(self.learner, answer.scores, words, points[keys])
 
     def record(self, kb, object_id: str, answer: Answer) -> float | None:
         """Record ``(object_id, like_category, label)`` in ``kb`` (a KB or one of its

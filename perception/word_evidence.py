@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from perception.hdp import OnlineHDP
+from perception.local_hdp import LocalHDP
 
 #: Nats under which a word is about as likely under either model ("either").
 NEUTRAL = 0.1
@@ -85,3 +86,16 @@ class WordEvidence:
         return {"best": self.best, "second": self.second, "keypoints": len(self.evidence),
                 "for_best": for_best, "for_second": for_second,
                 "nats_per_keypoint": self.per_keypoint}  # fmt: skip
+
+
+def weigh(
+    learner: LocalHDP, scores: dict[str, float], words: np.ndarray, keypoints: np.ndarray
+) -> WordEvidence | None:
+    """The evidence of a view's keypoints (``words``: each one's visual word) for
+    the best of ``scores`` (ranked, best first) over the runner-up; None with fewer
+    than two categories."""
+    if len(scores) < 2:
+        return None
+    best, second = list(scores)[:2]
+    lp = [word_log_probs(learner.models[c]) for c in (best, second)]
+    return WordEvidence(best, second, keypoints, lp[0][words] - lp[1][words])

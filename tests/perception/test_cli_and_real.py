@@ -310,6 +310,9 @@ def test_real_good_bench_writes_every_method(tmp_path):
         draw = doc["draws"]["0"][method]
         assert draw["accuracy"] == pytest.approx(1 - len(draw["errors"]) / 21)
         assert doc["summary"][method]["accuracy"] == draw["accuracy"]
+        agrees = draw.get("evidence_agrees")  # a share of 21 answers, Local-HDP's only
+        assert (agrees is None) == method.endswith("_nn")
+        assert agrees is None or round(agrees * 21, 9) == round(agrees * 21)
 
 
 def test_perceive_uses_a_files_own_normals(tmp_path):
