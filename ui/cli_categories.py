@@ -185,11 +185,14 @@ def forget(
 
     Every other category answers exactly as before (each has its own model).
     The answers recorded for objects stay in the KB (`seewhy kb facts`)."""
-    with user_errors(), KnowledgeBase(kb) as store:
-        try:
-            views = PerceptionAgent.forget_saved(model, label, store, actor)
-        except KeyError as exc:
-            raise typer.BadParameter(exc.args[0], param_hint="LABEL") from None
+    with user_errors():
+        if not PerceptionAgent.saved_in(model):  # before the KB is opened (or created)
+            raise FileNotFoundError(f"no perception model in {model}")
+        with KnowledgeBase(kb) as store:
+            try:
+                views = PerceptionAgent.forget_saved(model, label, store, actor)
+            except KeyError as exc:
+                raise typer.BadParameter(exc.args[0], param_hint="LABEL") from None
     left = ", ".join(PerceptionAgent.load(model).learner.views) or "no category"
     out.print(f"forgot {label} ({_views(views)}); the model in {model} knows {left}")
 

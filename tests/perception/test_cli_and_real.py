@@ -260,9 +260,11 @@ def test_perceive_forget_drops_one_category_and_only_its_own_facts(tmp_path, goo
     res = runner.invoke(app, ["perceive", "forget", "plate", *common])
     text = " ".join(res.output.split())
     assert res.exit_code == 2 and "no category 'plate' taught (known: bowl, vase)" in text, text
-    res = runner.invoke(app, ["perceive", "forget", "bowl", "--model", str(tmp_path / "none")])
+    nokb = f"sqlite:///{tmp_path / 'nokb.db'}"
+    res = runner.invoke(app, ["perceive", "forget", "bowl", "--model", str(tmp_path / "none"),
+                              "--kb", nokb])  # fmt: skip
     assert res.exit_code == 2 and "no perception model in" in res.output
-    assert not (tmp_path / ".none.lock").exists()
+    assert not (tmp_path / ".none.lock").exists() and not (tmp_path / "nokb.db").exists()
     res = runner.invoke(app, ["perceive", "categories", "--model", str(tmp_path / "none")])
     assert res.exit_code == 2 and "no perception model in" in res.output
 
