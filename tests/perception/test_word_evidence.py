@@ -18,7 +18,7 @@ from perception.features import DescriptorConfig, keypoint_spin_images, read_vie
 from perception.render import render_segmentations, word_leaning
 from perception.word_evidence import NEUTRAL, WordEvidence, word_log_probs
 
-GOOD = Path(__file__).resolve().parents[3] / "shared" / "data" / "pointclouds" / "good"
+GOOD = Path(__file__).resolve().parents[2] / "data" / "pointclouds" / "good"
 TAUGHT = ("bowl", "plate", "vase")
 
 

@@ -19,7 +19,7 @@ from perception.recorded import explain_recorded
 from ui.app.session import ACTOR_KEY
 from ui.app.views.categories import MODEL_ENV
 
-GOOD = Path(__file__).resolve().parents[3] / "shared" / "data" / "pointclouds" / "good"
+GOOD = Path(__file__).resolve().parents[2] / "data" / "pointclouds" / "good"
 TAUGHT = ("bowl", "plate")
 
 

@@ -344,7 +344,7 @@ def test_categories_page_teaches_a_new_category_and_asks(
     from perception.bow import build_dictionary
     from perception.features import DescriptorConfig, read_view, view_spin_images
 
-    good = Path(__file__).resolve().parents[3] / "shared" / "data" / "pointclouds" / "good"
+    good = Path(__file__).resolve().parents[2] / "data" / "pointclouds" / "good"
     bowl, plate = (good / "bowl.pcd"), (good / "plate.pcd")
     views = [read_view(path) for path in (bowl, plate)]
     spins = [view_spin_images(v.points, DescriptorConfig(), v.normals) for v in views]
