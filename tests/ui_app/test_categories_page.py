@@ -138,6 +138,10 @@ def test_refusals_leave_the_model_and_the_kb_as_they_were(
     assert [p.name for p in other.iterdir()] == ["todo.txt"]
     click(at, "ask", model=str(tmp_path / "none"))
     assert "to ask: teach it first" in texts(at.warning)
+    broken = Path(shutil.copytree(model, tmp_path / "broken"))
+    (broken / "dictionary.npy").unlink()
+    at.text_input(key="cat_model").set_value(str(broken)).run()
+    assert f"Cannot load the model `{broken}`" in texts(at.error) and not at.exception
     assert PerceptionAgent.load(model).learner.views == {"bowl": 1, "plate": 1}
     assert app_kb.facts() == before
 

@@ -51,8 +51,8 @@ def load_agent(where: Path) -> PerceptionAgent | None:
         return None
     try:
         return PerceptionAgent.load(where)
-    except ModelFormatError as exc:
-        st.error(str(exc), icon=":material/block:")
+    except (ModelFormatError, OSError) as exc:  # malformed, or a blob missing
+        st.error(f"Cannot load the model `{where}`: {exc}", icon=":material/block:")
     return None
 
 
