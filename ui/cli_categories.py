@@ -149,6 +149,8 @@ def ask(
     drawn = [word_leaning(e, path.name) for path, _, e in answers if e is not None]
     if png is not None and drawn:
         out.print(f"keypoints by the category they lean to: {render_segmentations(drawn, png)}")
+    elif png is not None:
+        out.print(f"no {png} drawn: with one category known there is no runner-up to weigh")
 
 
 def _ranking(answer: Answer, taught: dict[str, int], topics: dict[str, int]) -> Table:
