@@ -103,7 +103,7 @@ def ask(agent: PerceptionAgent, cloud: Cloud, object_id: str) -> None:
                 show_ranking(answer, agent)
             with right, st.spinner("Drawing the keypoints…"):
                 caption = "Keypoints by the category their visual word leans to"
-                st.image(png(word_leaning(evidence, cloud.name)), caption=caption)
+                st.image(png(word_leaning(evidence, cloud.name)), caption=caption, width="stretch")
         st.caption(
             "Recorded in the KB. Wrong? Type the right category and *Teach* this cloud: "
             "that is the correction (§4.3.5)."
