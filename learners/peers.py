@@ -13,11 +13,18 @@ with the best action and reward 1, "the same procedure as ABL" (§2.5.3).
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
-
-from river import bandit, forest, naive_bayes, neighbors, preprocessing, tree
+from types import ModuleType
 
 from learners.base import Guess, Instance, item
+
+
+def _river(module: str) -> ModuleType:
+    """``river.<module>``, imported when a peer is first built: river, with the
+    scipy.stats it loads, takes about a second, which every ``seewhy`` command
+    would otherwise pay."""
+    return importlib.import_module(f"river.{module}")
 
 
 def _onehot(x: Instance) -> dict[str, float]:
@@ -45,7 +52,7 @@ class BanditPeer:
     """LinUCB (disjoint) over the labels seen so far, updated as in §2.5.3."""
 
     def __init__(self, seed: int | None = None) -> None:
-        self.policy = bandit.LinUCBDisjoint(seed=seed)
+        self.policy = _river("bandit").LinUCBDisjoint(seed=seed)
         self.arms: list[str] = []
         self._last: tuple[dict, str] | None = None
 
@@ -99,20 +106,20 @@ class NominalPeer(RiverPeer):
 
 
 def _pipe(model) -> RiverPeer:
-    return RiverPeer(preprocessing.OneHotEncoder() | model)
+    return RiverPeer(_river("preprocessing").OneHotEncoder() | model)
 
 
 PEERS: dict[str, Callable[[int], object]] = {
     "ht": lambda seed: NominalPeer(
-        lambda names: tree.HoeffdingTreeClassifier(nominal_attributes=names)
+        lambda names: _river("tree").HoeffdingTreeClassifier(nominal_attributes=names)
     ),
-    "hat": lambda seed: RiverPeer(tree.HoeffdingAdaptiveTreeClassifier(seed=seed)),
+    "hat": lambda seed: RiverPeer(_river("tree").HoeffdingAdaptiveTreeClassifier(seed=seed)),
     "arf": lambda seed: NominalPeer(
-        lambda names: forest.ARFClassifier(seed=seed, nominal_attributes=names)
+        lambda names: _river("forest").ARFClassifier(seed=seed, nominal_attributes=names)
     ),
-    "nb": lambda seed: _pipe(naive_bayes.MultinomialNB()),
-    "bnb": lambda seed: _pipe(naive_bayes.BernoulliNB()),
-    "knn": lambda seed: _pipe(neighbors.KNNClassifier()),
+    "nb": lambda seed: _pipe(_river("naive_bayes").MultinomialNB()),
+    "bnb": lambda seed: _pipe(_river("naive_bayes").BernoulliNB()),
+    "knn": lambda seed: _pipe(_river("neighbors").KNNClassifier()),
     "bandit": lambda seed: BanditPeer(seed=seed),
 }
 """Method name → factory taking the run's seed."""

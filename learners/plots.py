@@ -5,15 +5,22 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+def pyplot():
+    """matplotlib's pyplot on the Agg backend (files, no display), imported on first
+    use: it takes about 0.4 s, which every ``seewhy`` command would otherwise pay."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
 
 
 def learning_curves(result: dict[str, Any], path: Path) -> None:
     """Accuracy (successes / attempts) against attempts for every method of an
     :func:`learners.evaluate.evaluate` result, ceilings dashed."""
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for name, r in result["methods"].items():
         if "accuracy_curve" in r:

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from rich.progress import Progress
 
+from learners.plots import pyplot
 from perception.bow import Dictionary, build_dictionary
 from perception.features import DescriptorConfig, Features, view_good, view_spin_images
 from perception.local_hdp import LocalHDP
@@ -201,11 +202,7 @@ def draw_confusion(
 
 def plot_confusion(result: OfflineResult, path: str) -> None:
     """Local-HDP's offline confusion matrix, summed over the permutations (PNG)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 6))
     perms = len(result.per_permutation["local_hdp"])
     draw_confusion(
@@ -222,11 +219,7 @@ def plot_confusion(result: OfflineResult, path: str) -> None:
 
 def plot_open_ended(results: dict[str, list[ExperimentResult]], path: str) -> None:
     """Fig. 4.6: per method, learned categories vs questions and GCA vs learned categories."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, axes = plt.subplots(len(results), 2, figsize=(10, 2.6 * len(results)), squeeze=False)
     for row, (name, runs) in zip(axes, results.items(), strict=True):
         for e, r in enumerate(runs):

@@ -11,13 +11,10 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
 import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from perception.reference_frame import to_frame  # noqa: E402
+from learners.plots import pyplot
+from perception.reference_frame import to_frame
 
 PALETTE = ("tab:blue", "tab:green", "tab:orange", "tab:purple", "tab:cyan", "tab:olive")
 
@@ -56,6 +53,7 @@ def render_segmentations(objects: Sequence[Drawn], path: str | Path, columns: in
     """Draw ``objects`` side by side into the PNG ``path`` and return it."""
     cols = max(1, min(columns, len(objects)))
     rows = -(-len(objects) // cols)
+    plt = pyplot()
     fig = plt.figure(figsize=(3.2 * cols, 3.4 * rows))
     for k, obj in enumerate(objects):
         ax = fig.add_subplot(rows, cols, k + 1, projection="3d")
