@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -162,3 +165,15 @@ def test_facts_are_listed_retracted_and_restored(kb_url):
     assert [f["object"] for f in store.facts("vase")] == ["bowl"]
     (added,) = [e for e in store.history() if e.op == "add_fact" and e.after["subject"] == "vase"]
     assert _brief(added.after) == "subject=vase, predicate=like_category, object=bowl"
+
+
+def test_startup_bench_times_every_command_against_the_bare_interpreter(tmp_path):
+    bench = Path(__file__).resolve().parents[2] / "bench" / "startup.py"
+    out = tmp_path / "s.json"
+    subprocess.run([sys.executable, str(bench), "--rounds", "1", "--json", str(out)],
+                   check=True, capture_output=True)  # fmt: skip
+    doc = json.loads(out.read_text())
+    assert doc["python -c pass"]["ratio"] == 1.0
+    assert {"seewhy --help", "seewhy kb list", "seewhy perceive --help"} <= set(doc)
+    commands = [r for name, r in doc.items() if name.startswith("seewhy")]
+    assert all(r["seconds"] > 0 and r["ratio"] > 1 for r in commands)
