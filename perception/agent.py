@@ -42,8 +42,10 @@ from perception.word_evidence import WordEvidence, weigh
 
 #: The KB predicates of a saved agent's categories (subject ``category:<label>``).
 MODEL_FACTS = ("local_hdp_model", "taught_views")
-#: The KB predicates of an answer: its category, and every category's bound (JSON).
+#: The KB predicates of an answer: its category, every category's bound (JSON) and
+#: the summary of its keypoint evidence (JSON, :meth:`WordEvidence.to_dict`).
 LIKE_CATEGORY, LOCAL_HDP_BOUNDS = "like_category", "local_hdp_bounds"
+LOCAL_HDP_EVIDENCE = "local_hdp_evidence"
 
 
 def synthetic_dictionary(
@@ -155,16 +157,22 @@ class PerceptionAgent:
         answer = Answer(dict(sorted(scores.items(), key=lambda kv: -kv[1])))
         return answer, weigh(self.learner, answer.scores, words, points[keys])
 
-    def record(self, kb, object_id: str, answer: Answer) -> float | None:
+    def record(
+        self, kb, object_id: str, answer: Answer, evidence: WordEvidence | None = None
+    ) -> float | None:
         """Record ``(object_id, like_category, label)`` in ``kb`` (a KB or one of its
         transactions) with the answer's confidence, which it returns, after
-        ``(object_id, local_hdp_bounds, {category: bound, …})`` so that the answer
-        can be explained again from the KB. Nothing is recorded (None) when no
-        category is known."""
+        ``(object_id, local_hdp_bounds, {category: bound, …})`` and, given
+        ``evidence``, ``(object_id, local_hdp_evidence, {keypoints, for_best, …})``,
+        so that the answer can be explained again from the KB. Nothing is recorded
+        (None) when no category is known."""
         if answer.label is None:
             return None
         conf = answer.confidences[answer.label]
         kb.add_fact(object_id, LOCAL_HDP_BOUNDS, json.dumps(answer.scores), provenance="perception")
+        if evidence is not None:
+            summary = json.dumps(evidence.to_dict())
+            kb.add_fact(object_id, LOCAL_HDP_EVIDENCE, summary, provenance="perception")
         kb.add_fact(
             object_id, LIKE_CATEGORY, answer.label, confidence=conf, provenance="perception"
         )

@@ -9,7 +9,8 @@ facts; :func:`explain_recorded` rebuilds its AABL instance (§6.5.3: the part
 facts are AABL's features) and explains it with the arguments the KB holds
 *now*, so an expert's argument added since (§6.1) shows in the answer without
 the cloud being seen again. A Local-HDP answer is explained by what was
-recorded with it: every category's per-word bound (``o local_hdp_bounds {…}``).
+recorded with it: every category's per-word bound (``o local_hdp_bounds {…}``)
+and the summary of its keypoint evidence (``o local_hdp_evidence {…}``).
 
 The facts of a recognition are the object's facts after its previous
 ``recognised_as`` fact up to this one (ids grow with time).
@@ -24,7 +25,7 @@ from dataclasses import dataclass
 from kb.errors import NotFoundError
 from learners.aabl import AABL
 from learners.explain import PredictionExplanation, explain_prediction
-from perception.agent import LIKE_CATEGORY, LOCAL_HDP_BOUNDS, Answer
+from perception.agent import LIKE_CATEGORY, LOCAL_HDP_BOUNDS, LOCAL_HDP_EVIDENCE, Answer
 from perception.recognise import (
     FRAMEWORK,
     LOOKS_LIKE,
@@ -34,6 +35,7 @@ from perception.recognise import (
     explanation_text,
     features,
 )
+from perception.word_evidence import summary_text
 
 
 @dataclass(frozen=True)
@@ -151,17 +153,20 @@ def explain_recorded(kb, object_id: str) -> RecordedExplanation:
     if asked:
         last = asked[-1]
         after = asked[-2]["id"] if len(asked) > 1 else 0
-        bounds = [
-            f
+        recorded = {
+            f["predicate"]: json.loads(f["object"])
             for f in facts
             if f["subject"] == object_id
-            and f["predicate"] == LOCAL_HDP_BOUNDS
+            and f["predicate"] in (LOCAL_HDP_BOUNDS, LOCAL_HDP_EVIDENCE)
             and after < f["id"] < last["id"]
-        ]
-        if bounds:
-            answer = Answer(json.loads(bounds[-1]["object"]))
+        }
+        if LOCAL_HDP_BOUNDS in recorded:
+            answer = Answer(recorded[LOCAL_HDP_BOUNDS])
+            text = answer.text(object_id)
+            if LOCAL_HDP_EVIDENCE in recorded:
+                text += f"; {summary_text(recorded[LOCAL_HDP_EVIDENCE])}"
             return RecordedExplanation(
-                object_id, last["object"], "Local-HDP", answer.text(object_id), scores=answer.scores
+                object_id, last["object"], "Local-HDP", text, scores=answer.scores
             )
         conf = "" if last["confidence"] is None else f" (confidence {last['confidence']:.2f})"
         text = (

@@ -66,26 +66,30 @@ class WordEvidence:
         return float(self.evidence.mean()) if len(self.evidence) else 0.0
 
     def text(self) -> str:
-        """``of its 120 keypoints, 70 look more like a bowl and 31 more like a vase …``"""
-        for_best, for_second = self.counts()
-        line = (
-            f"of its {len(self.evidence)} keypoints, {for_best} have visual words likelier "
-            f"under {self.best} and {for_second} under {self.second}; one by one, the words "
-            f"favour {self.best if self.per_keypoint >= 0 else self.second} by "
-            f"{abs(self.per_keypoint):.3f} nats per keypoint"
-        )
-        if self.per_keypoint < 0:
-            line += (
-                f", yet {self.best} wins on the view as a whole, where each model fits its "
-                "topic proportions to all the view's words together"
-            )
-        return line
+        """``of its 120 keypoints, 70 have visual words likelier under bowl …``"""
+        return summary_text(self.to_dict())
 
     def to_dict(self) -> dict:
         for_best, for_second = self.counts()
         return {"best": self.best, "second": self.second, "keypoints": len(self.evidence),
                 "for_best": for_best, "for_second": for_second,
                 "nats_per_keypoint": self.per_keypoint}  # fmt: skip
+
+
+def summary_text(summary: dict) -> str:
+    """The sentence of a :meth:`WordEvidence.to_dict` summary (also as the KB keeps it)."""
+    best, second, mean = summary["best"], summary["second"], summary["nats_per_keypoint"]
+    line = (
+        f"of its {summary['keypoints']} keypoints, {summary['for_best']} have visual words "
+        f"likelier under {best} and {summary['for_second']} under {second}; one by one, the "
+        f"words favour {best if mean >= 0 else second} by {abs(mean):.3f} nats per keypoint"
+    )
+    if mean < 0:
+        line += (
+            f", yet {best} wins on the view as a whole, where each model fits its "
+            "topic proportions to all the view's words together"
+        )
+    return line
 
 
 def weigh(

@@ -135,8 +135,8 @@ def ask(
             KnowledgeBase(kb) as store,
             store.transaction(source="perception", note="seewhy perceive ask") as tx,
         ):
-            for path, answer, _ in answers:
-                agent.record(tx, object_id or path.stem, answer)
+            for path, answer, evidence in answers:
+                agent.record(tx, object_id or path.stem, answer, evidence)
     taught, topics = agent.learner.views, agent.learner.n_topics()
     for path, answer, evidence in answers:
         out.print(answer.text(path.name, taught), highlight=False)

@@ -173,8 +173,8 @@ def _real_scans(store: KnowledgeBase, model_dir: Path, quick: bool) -> None:
             progress.advance(task)
     answers = {name: answer for name, (answer, _) in explained.items()}
     with store.transaction(source="perception", note="demo: real scans asked") as tx:
-        for name, answer in answers.items():
-            agent.record(tx, f"demo-real-{name}", answer)
+        for name, (answer, evidence) in explained.items():
+            agent.record(tx, f"demo-real-{name}", answer, evidence)
     agent.save(model_dir, store, actor="demo")
     right = [n for n, a in answers.items() if a.label == n]
     wrong = [f"{n} → {a.label}" for n, a in answers.items() if a.label != n]

@@ -184,6 +184,8 @@ def test_recognition_demo_on_real_good_clouds(good_dir, tmp_path):
     assert recalled["scores"] == first["scores"]  # the ranking, recorded with the answer
     assert f"(confidence {first['confidence']:.2f})" in recalled["text"]
     assert f"{first['margin']:.3f} above" in recalled["text"]
+    ev = first["evidence"]  # and where on the cloud, as ask said it
+    assert f"; of its {ev['keypoints']} keypoints, {ev['for_best']} have" in recalled["text"]
     res = runner.invoke(app, ["why", "nosuch", "--object", "--kb", kb_url])
     assert res.exit_code == 2 and "no recognition of 'nosuch' in the KB; recognised: " in res.output
     res = runner.invoke(app, ["why", first["object"], "--object", "-F", "x", "--kb", kb_url])
@@ -354,6 +356,7 @@ def test_perceive_uses_a_files_own_normals(tmp_path):
         recorded = [(f["predicate"], f["object"]) for f in kb.facts("mine")]
     assert recorded == [
         ("local_hdp_bounds", json.dumps(answer["scores"])),
+        ("local_hdp_evidence", json.dumps(answer["evidence"])),
         ("like_category", answer["label"]),
     ]
     res = runner.invoke(app, ["perceive", "ask", str(asked), str(asked), *common, "--id", "x"])

@@ -115,8 +115,12 @@ def test_demo_runs_twice_on_the_same_kb(kb_url, tmp_path):
     assert "keypoints, " in text and "have visual words likelier under" in text
     assert (tmp_path / "out" / "real-closest.png").read_bytes()[:4] == b"\x89PNG"
     answers = [f for f in store.facts() if f["subject"].startswith("demo-real-")]
-    assert len(answers) == 2 * 7 * 2  # per answer: its bounds, then its category
-    assert {f["predicate"] for f in answers} == {"like_category", "local_hdp_bounds"}
+    assert len(answers) == 2 * 7 * 3  # per answer: its bounds, its evidence, its category
+    assert {f["predicate"] for f in answers} == {
+        "like_category",
+        "local_hdp_bounds",
+        "local_hdp_evidence",
+    }
     model = [
         (f["subject"], f["predicate"])
         for f in store.facts()

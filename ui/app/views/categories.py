@@ -87,7 +87,7 @@ def ask(agent: PerceptionAgent, cloud: Cloud, object_id: str) -> None:
     with session.refusals():
         kb = session.kb()
         with kb.transaction(session.actor(), source="perception", note="app: ask") as tx:
-            agent.record(tx, object_id, answer)
+            agent.record(tx, object_id, answer, evidence)
         st.success(
             f"`{object_id}` is a **{answer.label}** "
             f"(confidence {answer.confidences[answer.label]:.2f}).",
