@@ -89,8 +89,7 @@ def one_draw(clouds: dict[str, np.ndarray], seed: int, args, synthetic: Dictiona
                 label, scores = learner.ask(x)
                 answers[method].append((name, label))
                 if method in agrees:
-                    ranked = dict(sorted(scores.items(), key=lambda kv: -kv[1]))
-                    ev = weigh(learner, ranked, words[vocabulary], np.zeros((len(spins), 3)))
+                    ev = weigh(learner, scores, words[vocabulary], np.zeros((len(spins), 3)))
                     agrees[method].append(ev.per_keypoint >= 0)
     return {
         m: {

@@ -124,9 +124,12 @@ class PerceptionAgent:
         keys, spins = keypoint_spin_images(points, self.config, normals)
         return keys, self.dictionary.assign(spins)
 
+    def _bag(self, words: np.ndarray) -> Features:
+        return Features(self.dictionary.count(words), np.zeros(0))
+
     def features(self, points: np.ndarray, normals: np.ndarray | None = None) -> Features:
         """The view's bag of words; ``normals``: the cloud's own, else estimated."""
-        return Features(self.dictionary.count(self._words(points, normals)[1]), np.zeros(0))
+        return self._bag(self._words(points, normals)[1])
 
     def teach(self, points: np.ndarray, label: str, normals: np.ndarray | None = None) -> None:
         """Teach: the view belongs to ``label`` (a new category is created when unknown)."""
@@ -153,7 +156,7 @@ class PerceptionAgent:
         evidence for the answer over the runner-up (:mod:`perception.word_evidence`;
         None when fewer than two categories are known)."""
         keys, words = self._words(points, normals)
-        scores = self.learner.scores(Features(self.dictionary.count(words), np.zeros(0)))
+        scores = self.learner.scores(self._bag(words))
         answer = Answer(dict(sorted(scores.items(), key=lambda kv: -kv[1])))
         return answer, weigh(self.learner, answer.scores, words, points[keys])
 

@@ -3,7 +3,8 @@
 
 The GOOD clouds in ``data/pointclouds/good`` hold one scan of each object, so
 the views taught and asked are made from it: a random rotation, then a random
-half-space that removes up to a fifth of the points (a different partial view).
+half-space that removes some of the points, by default up to a fifth (a
+different partial view).
 """
 
 from __future__ import annotations

@@ -96,10 +96,10 @@ def weigh(
     learner: LocalHDP, scores: dict[str, float], words: np.ndarray, keypoints: np.ndarray
 ) -> WordEvidence | None:
     """The evidence of a view's keypoints (``words``: each one's visual word) for
-    the best of ``scores`` (ranked, best first) over the runner-up; None with fewer
+    the best of ``scores`` (category → bound) over the runner-up; None with fewer
     than two categories."""
     if len(scores) < 2:
         return None
-    best, second = list(scores)[:2]
+    best, second = sorted(scores, key=scores.__getitem__, reverse=True)[:2]
     lp = [word_log_probs(learner.models[c]) for c in (best, second)]
     return WordEvidence(best, second, keypoints, lp[0][words] - lp[1][words])

@@ -9,7 +9,8 @@ the same command is the correction after a wrong answer (§4.3.5: the
 category's model is updated with the view). ``ask CLOUD…`` names each cloud's
 category with the per-word bound of every category and records
 ``(object, like_category, label)`` in the KB. ``forget LABEL`` drops a category
-taught by mistake (:meth:`perception.agent.PerceptionAgent.forget_saved`).
+taught by mistake (:meth:`perception.agent.PerceptionAgent.forget_saved`);
+``categories`` lists what a model knows.
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 """``seewhy data synth`` and ``seewhy perceive eval``: the perception commands.
 
 ``register(app)`` adds the ``data`` and ``perceive`` groups to the top-level app
-(``perceive teach`` and ``perceive ask`` come from :mod:`ui.cli_categories`);
+(``perceive teach``, ``ask``, ``forget`` and ``categories`` come from
+:mod:`ui.cli_categories`);
 the work is done by :mod:`perception.synthetic` and :mod:`perception.evaluate`.
 """
 
