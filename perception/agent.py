@@ -18,17 +18,14 @@ the same words describe real clouds.
 
 from __future__ import annotations
 
-import fcntl
 import json
-import shutil
-import tempfile
-from collections.abc import Callable, Iterable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
+from perception import model_files
 from perception.bow import Dictionary, build_dictionary
 from perception.features import (
     DescriptorConfig,
@@ -193,21 +190,10 @@ class PerceptionAgent:
         (:class:`FileExistsError`), so that nothing else is ever replaced."""
         directory = Path(directory).resolve()
         self.check_target(directory)
-        directory.parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=f"{directory.name}.saving-", dir=directory.parent))
-        try:
+        with model_files.replaced(directory) as staging:
             names = self.learner.save(staging)
             np.save(staging / "dictionary.npy", self.dictionary.words)
             (staging / "descriptor.json").write_text(json.dumps(asdict(self.config)))
-            if directory.exists():
-                retired = staging.with_name(staging.name.replace(".saving-", ".replaced-"))
-                directory.rename(retired)
-                staging.rename(directory)
-                shutil.rmtree(retired)
-            else:
-                staging.rename(directory)
-        finally:
-            shutil.rmtree(staging, ignore_errors=True)
         if kb is not None:
             blobs = {label: directory / path.name for label, path in names.items()}
             self._record(kb, directory, blobs, actor)
@@ -290,36 +276,18 @@ class PerceptionAgent:
             agent.save(directory, kb, actor)
         return views
 
-    @staticmethod
-    @contextmanager
-    def updating(directory: str | Path) -> Iterator[None]:
-        """Hold ``directory``'s update lock (an ``fcntl`` lock on a file beside it) so
-        that two processes that load, teach and save the same model take turns
-        instead of one overwriting the other's teaching."""
-        directory = Path(directory).resolve()
-        directory.parent.mkdir(parents=True, exist_ok=True)
-        lock = directory.with_name(f".{directory.name}.lock")
-        with lock.open("a") as handle:
-            fcntl.flock(handle, fcntl.LOCK_EX)
-            try:
-                yield
-            finally:
-                fcntl.flock(handle, fcntl.LOCK_UN)
+    #: Hold a model directory's update lock (:func:`perception.model_files.updating`).
+    updating = staticmethod(model_files.updating)
 
     @staticmethod
     def saved_in(directory: str | Path) -> bool:
         """Whether ``directory`` holds a saved agent."""
         return (Path(directory) / "descriptor.json").is_file()
 
-    @classmethod
-    def check_target(cls, directory: str | Path) -> None:
+    @staticmethod
+    def check_target(directory: str | Path) -> None:
         """Refuse a save target that exists and is neither empty nor a saved agent."""
-        directory = Path(directory)
-        if directory.exists() and not cls.saved_in(directory) and any(directory.iterdir()):
-            raise FileExistsError(
-                f"{directory} holds other files, not a perception model; "
-                "give an empty or new directory"
-            )
+        model_files.check_target(directory, "descriptor.json", "perception model")
 
     @classmethod
     def load(cls, directory: str | Path) -> PerceptionAgent:

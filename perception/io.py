@@ -3,8 +3,10 @@
 Open3D reads PLY and XYZ but drops PCD fields it does not know (the mOSD
 ``label`` field), so PCD is parsed here; ``binary_compressed`` data is LZF
 (Lehmann's format, as PCL writes it) and decoded by :func:`lzf_decompress`.
-Normals are kept when the file has them (PCD fields ``normal_x normal_y
-normal_z``, as PCL writes ``PointNormal``; PLY ``nx ny nz``): a cloud sampled
+Per-point labels are read from a PCD field or a PLY vertex property (``label``,
+as ``seewhy data synth`` writes them). Normals are kept when the file has them
+(PCD fields ``normal_x normal_y normal_z``, as PCL writes ``PointNormal``; PLY
+``nx ny nz``): a cloud sampled
 from a mesh carries its surface's normals, which the descriptors then use
 instead of estimating them (:func:`perception.keypoints.surface_normals`).
 
@@ -30,6 +32,7 @@ from perception.io_checks import (
     check_ply,
     check_xyz,
     header_lines,
+    ply_header,
 )
 
 _PCD_TYPES = {("F", 4): "<f4", ("F", 8): "<f8", ("U", 1): "<u1", ("U", 2): "<u2"}
@@ -240,7 +243,8 @@ _XYZ_SUFFIXES = (".xyz", ".xyzn", ".xyzrgb")
 
 
 def read_cloud(path: str | Path, *, drop_invalid: bool = True, label_field: str = "label") -> Cloud:
-    """Read PCD (own parser, keeps ``label_field``), PLY or XYZ (Open3D), with the
+    """Read PCD (own parser), PLY or XYZ (Open3D), keeping ``label_field`` (a PCD
+    field or PLY vertex property) as the labels, with the
     file's normals if every point has one (``None`` otherwise, and they are
     estimated). Points with a non-finite coordinate are dropped unless
     ``drop_invalid`` is off.  A malformed file, an unknown suffix or a cloud without
@@ -251,6 +255,8 @@ def read_cloud(path: str | Path, *, drop_invalid: bool = True, label_field: str 
         cloud = _read_pcd(path, label_field)
     elif suffix == ".ply" or suffix in _XYZ_SUFFIXES:
         cloud = _read_open3d(path, suffix)
+        if suffix == ".ply":
+            cloud.labels = _ply_vertex_property(path, label_field)
     else:
         known = "PCD, PLY or XYZ (.pcd, .ply, .xyz, .xyzn, .xyzrgb)"
         raise CloudFormatError(path, f"unknown point-cloud suffix {suffix!r}; expected {known}")
@@ -298,6 +304,31 @@ def _read_open3d(path: Path, suffix: str) -> Cloud:
         check_count(path, len(pts), declared)
     normals = np.asarray(pcd.normals, dtype=np.float64) if pcd.has_normals() else None
     return Cloud(pts, None, np.arange(len(pts)), (1, len(pts)), normals=normals)
+
+
+def _ply_vertex_property(path: Path, name: str) -> np.ndarray | None:
+    """The vertices' scalar property ``name`` (as integers) of a PLY file that
+    :func:`perception.io_checks.check_ply` has accepted; None when the vertices have
+    no such property, or when a list property before it makes binary records vary
+    in size."""
+    raw = path.read_bytes()
+    fmt, elements, offset, _ = ply_header(path, raw)
+    vertex = next(e for e in elements if e.name == "vertex")
+    if vertex.properties.get(name) is None:
+        return None
+    before = elements[: elements.index(vertex)]
+    if fmt == "ascii":
+        body = raw[offset:].split(b"\n")[sum(e.count for e in before) :]
+        rows = [line.split() for line in body if line.strip()][: vertex.count]
+        column = list(vertex.properties).index(name)
+        return np.array([float(r[column]) for r in rows]).astype(np.int64)
+    sizes = [e.record_size() for e in before]
+    if vertex.record_size() is None or None in sizes:
+        return None
+    order = "<" if fmt == "binary_little_endian" else ">"
+    dtype = np.dtype([(p, order + t) for p, t in vertex.properties.items()])  # type: ignore[operator]
+    start = offset + sum(e.count * n for e, n in zip(before, sizes, strict=True))
+    return np.frombuffer(raw, dtype, vertex.count, start)[name].astype(np.int64)
 
 
 def _records(

@@ -1,10 +1,19 @@
-"""Reading a saved model directory (Local-HDP agent, part segmenter): a file in it
-that is malformed is one :class:`ModelFormatError` naming the directory, not a
-traceback. A missing file stays a :class:`FileNotFoundError`, which callers
-answer with how to teach a model."""
+"""Saved model directories (Local-HDP agent, part segmenter).
+
+* Reading: a file that is malformed is one :class:`ModelFormatError` naming the
+  directory, not a traceback. A missing file stays a :class:`FileNotFoundError`,
+  which callers answer with how to teach a model.
+* Writing: :func:`replaced` writes a model into a fresh folder beside its directory
+  and swaps it in whole, so a failed save leaves the old model;
+  :func:`check_target` refuses a directory that holds anything else;
+  :func:`updating` lets two teachers of one model take turns.
+"""
 
 from __future__ import annotations
 
+import fcntl
+import shutil
+import tempfile
 import zipfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -27,3 +36,50 @@ def reading_model(directory: str | Path) -> Iterator[None]:
         raise ModelFormatError(directory, f"a file lacks the entry {exc}") from exc
     except (ValueError, TypeError, EOFError, zipfile.BadZipFile) as exc:
         raise ModelFormatError(directory, str(exc)) from exc
+
+
+def check_target(directory: str | Path, marker: str, kind: str) -> None:
+    """Refuse a save target that exists and is neither empty nor a saved ``kind``
+    (a directory holding ``marker``), so that nothing else is ever replaced."""
+    directory = Path(directory)
+    if directory.exists() and not (directory / marker).is_file() and any(directory.iterdir()):
+        raise FileExistsError(
+            f"{directory} holds other files, not a {kind}; give an empty or new directory"
+        )
+
+
+@contextmanager
+def replaced(directory: str | Path) -> Iterator[Path]:
+    """A fresh folder beside ``directory`` to write a model into; when the block ends
+    without an error it replaces ``directory`` whole (which may not exist yet).
+    On an error the folder is removed and ``directory`` is left as it was."""
+    directory = Path(directory).resolve()
+    directory.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f"{directory.name}.saving-", dir=directory.parent))
+    try:
+        yield staging
+        if directory.exists():
+            retired = staging.with_name(staging.name.replace(".saving-", ".replaced-"))
+            directory.rename(retired)
+            staging.rename(directory)
+            shutil.rmtree(retired)
+        else:
+            staging.rename(directory)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+@contextmanager
+def updating(directory: str | Path) -> Iterator[None]:
+    """Hold ``directory``'s update lock (an ``fcntl`` lock on a file beside it) so
+    that two processes that load, teach and save the same model take turns
+    instead of one overwriting the other's teaching."""
+    directory = Path(directory).resolve()
+    directory.parent.mkdir(parents=True, exist_ok=True)
+    lock = directory.with_name(f".{directory.name}.lock")
+    with lock.open("a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)

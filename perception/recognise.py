@@ -26,6 +26,7 @@ docstring and ``bench/RESULTS.md``.
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -35,6 +36,7 @@ from kb.errors import NotFoundError
 from learners.aabl import AABL
 from learners.base import items_of
 from learners.explain import PredictionExplanation, explain_prediction
+from perception import model_files
 from perception.parts import PartConfig, PartSegmenter, Segmentation, propagate
 from perception.sdtbp import belief_propagation, knn_graph
 from perception.synthetic import View
@@ -258,6 +260,14 @@ class Seen:
     scores: dict[str, float]
 
 
+def _holds_aabl(kb) -> bool:
+    try:
+        AABL.load(kb, FRAMEWORK)
+    except NotFoundError:
+        return False
+    return True
+
+
 def _segmenter() -> PartSegmenter:
     return PartSegmenter(config=PartConfig(pinpoint=False))
 
@@ -381,11 +391,68 @@ class Recogniser:
                     tx.add_fact(object_id, RECOGNISED, expl.prediction)
         return Seen(expl.prediction, facts, x, expl, text, own, scores)
 
-    def save(self, directory: str | Path, kb) -> None:
-        """Segmenter blobs into ``directory``; AABL into ``kb`` framework ``see:aabl``."""
-        self.segmenter.save(directory)
-        self.learner.save(kb, FRAMEWORK)
+    def save(self, directory: str | Path, kb, actor: str | None = None) -> None:
+        """Segmenter blobs into ``directory`` (replaced whole,
+        :func:`perception.model_files.replaced`; a directory holding anything but a
+        saved segmenter is refused); AABL into ``kb`` framework ``see:aabl``, logged
+        under ``actor``."""
+        self.check_target(directory)
+        with model_files.replaced(directory) as staging:
+            self.segmenter.save(staging)
+        self.learner.save(kb, FRAMEWORK, actor)
+
+    @staticmethod
+    def check_target(directory: str | Path) -> None:
+        """Refuse a save target that exists and is neither empty nor a saved segmenter."""
+        model_files.check_target(directory, "parts.json", "part segmenter")
+
+    @staticmethod
+    def saved_in(directory: str | Path) -> bool:
+        """Whether ``directory`` holds a saved segmenter."""
+        return (Path(directory) / "parts.json").is_file()
 
     @classmethod
     def load(cls, directory: str | Path, kb, clean: bool = True) -> Recogniser:
         return cls(PartSegmenter.load(directory), AABL.load(kb, FRAMEWORK), clean)
+
+    @classmethod
+    def teach_saved(
+        cls,
+        directory: str | Path,
+        kb,
+        category: str,
+        clouds: Iterable[tuple[np.ndarray, list[str], np.ndarray | None]],
+        actor: str | None = None,
+    ) -> Recogniser:
+        """Teach the recogniser saved in ``directory`` (segmenter) and ``kb`` (AABL)
+        that each cloud (points, each point's part, normals or None) is a
+        ``category``, then save both (§6.4 open-ended: new categories and parts at
+        any time). With no segmenter in ``directory`` yet, a new recogniser is
+        taught, unless ``kb`` already holds one's AABL: that pair is refused
+        (:class:`FileExistsError`) rather than the KB's AABL replaced by one that
+        knows this category only. All of it runs under
+        :func:`perception.model_files.updating`. Returns the recogniser as saved."""
+        category = category.strip()
+        if not category:
+            raise ValueError("the category must not be empty")
+        cls.check_target(directory)
+        with model_files.updating(directory):
+            if cls.saved_in(directory):
+                try:
+                    recogniser = cls.load(directory, kb)
+                except NotFoundError:
+                    raise NotFoundError(
+                        f"{directory} holds a part segmenter, but the KB has no {FRAMEWORK} "
+                        "(its AABL); teach with the KB it was saved with"
+                    ) from None
+            elif _holds_aabl(kb):
+                raise FileExistsError(
+                    f"the KB already holds a part recogniser's AABL ({FRAMEWORK}), but "
+                    f"{directory} holds no segmenter; give the --model it was saved with"
+                )
+            else:
+                recogniser = cls()
+            for points, parts, normals in clouds:
+                recogniser.teach(points, parts, category, normals)
+            recogniser.save(directory, kb, actor)
+        return recogniser

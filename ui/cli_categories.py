@@ -18,7 +18,7 @@ from __future__ import annotations
 import json
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, TypeVar
 
 import typer
 from rich.console import Console
@@ -41,6 +41,7 @@ ModelDir = Annotated[
     Path, typer.Option("--model", help="Local-HDP model directory (created by teach).")
 ]
 Clouds = Annotated[list[Path], typer.Argument(help="Point clouds (PCD, PLY, XYZ).")]
+T = TypeVar("T")
 
 
 def _read_all(clouds: list[Path]) -> list[tuple[Path, Cloud]]:
@@ -77,17 +78,17 @@ def teach(
         PerceptionAgent.check_target(model)
         views = _read_all(clouds)
         with KnowledgeBase(kb) as store:
-            taught = ((c.points, c.normals) for _, c in _progress(views, f"teaching {label}"))
+            taught = ((c.points, c.normals) for _, c in tracked(views, f"teaching {label}"))
             agent = PerceptionAgent.teach_saved(model, label, taught, store, dictionary)
     known = ", ".join(f"{c} ({_views(n)})" for c, n in agent.learner.views.items())
     out.print(f"taught {label} {_views(len(views))}; the model in {model} knows {known}")
 
 
-def _progress(views: list[tuple[Path, Cloud]], what: str) -> Iterator[tuple[Path, Cloud]]:
-    """``views`` one by one, behind a progress bar (a view of 30,000 points takes
-    about half a second to describe)."""
+def tracked(items: list[T], what: str) -> Iterator[T]:
+    """``items`` (views, mostly) one by one, behind a progress bar (a view of 30,000
+    points takes about half a second to describe)."""
     with Progress(console=out, transient=True, disable=not out.is_terminal) as progress:
-        yield from progress.track(views, description=what)
+        yield from progress.track(items, description=what)
 
 
 def _views(n: int) -> str:
@@ -130,7 +131,7 @@ def ask(
         agent = PerceptionAgent.load(model)
         answers = [
             (path, *agent.explained(cloud.points, cloud.normals))
-            for path, cloud in _progress(views, "asking")
+            for path, cloud in tracked(views, "asking")
         ]
         with (
             KnowledgeBase(kb) as store,

@@ -1,26 +1,35 @@
-"""``seewhy see CLOUD`` and ``seewhy see-train``: explained recognition (thesis §6.5.3).
+"""``seewhy see CLOUD``, ``seewhy see-train`` and ``seewhy see-teach``: explained
+recognition (thesis §6.5.3).
 
 ``see-train`` teaches a :class:`perception.recognise.Recogniser` the synthetic
 categories (parts and AABL) and saves it: segmenter blobs into ``--model`` and
-the AABL arguments into the KB. ``see`` segments a cloud, writes its part facts
-to the KB, and prints the category with its argument-based explanation.
+the AABL arguments into the KB. ``see-teach`` teaches a saved (or new)
+recogniser labelled clouds of one category, such as an expert's annotated scans
+or ``seewhy data synth``'s files (§6.4: new categories and parts at any time).
+``see`` segments a cloud, writes its part facts to the KB, and prints the
+category with its argument-based explanation.
 """
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Annotated
 
+import numpy as np
 import typer
 from rich.console import Console
 
 from kb.errors import NotFoundError
 from kb.store import KnowledgeBase
 from perception.features import read_view
+from perception.io import Cloud
+from perception.io_checks import CloudFormatError
 from perception.recognise import Recogniser
 from perception.render import recognised, render_segmentations
 from perception.synthetic import CATEGORIES, generate_dataset
-from ui.cli_kb import require_directory, require_folder, user_errors
+from ui.cli_categories import tracked
+from ui.cli_kb import Actor, require_directory, require_folder, user_errors
 from ui.cli_learn import KbUrl
 
 out = Console()
@@ -55,6 +64,98 @@ def train(
     out.print(f"taught {len(rec.segmenter.labels)} parts; saved to {model}")
 
 
+def teach(
+    clouds: Annotated[
+        list[Path],
+        typer.Argument(help="Point clouds (PCD, PLY) with each point's part index in 'label'."),
+    ],
+    category: Annotated[
+        str | None,
+        typer.Option(help="Their category (default: the clouds' folder, as data synth writes)."),
+    ] = None,
+    parts: Annotated[
+        str | None,
+        typer.Option(
+            help="Part names in label order, comma-separated (default: the category's entry"
+            " in parts.json beside the clouds' folder)."
+        ),
+    ] = None,
+    model: ModelDir = Path("see-model"),
+    kb: KbUrl = None,
+    actor: Actor = None,
+) -> None:
+    """Teach the recogniser labelled clouds of one category and save it (model dir + KB).
+
+    Each point's part is its label: label i is the i-th name of --parts. New
+    categories and new parts can be taught at any time (§6.4); the first teach
+    of an empty --model creates it. Clouds written by `seewhy data synth`
+    (DIR/<category>/*.pcd beside DIR/parts.json) need neither option."""
+    require_folder(model, "--model")
+    with user_errors():
+        Recogniser.check_target(model)
+        category, names = _category_and_parts(clouds, category, parts)
+        read = [(path, read_view(path)) for path in clouds]
+        labelled = [(path, cloud, _part_of_each_point(path, cloud, names)) for path, cloud in read]
+        with KnowledgeBase(kb) as store:
+            taught = (
+                (cloud.points, each, cloud.normals)
+                for _, cloud, each in tracked(labelled, f"teaching {category}")
+            )
+            rec = Recogniser.teach_saved(model, store, category, taught, actor)
+    known = "; ".join(
+        f"{c} ({', '.join(rec.segmenter.parts_of(c))})"
+        for c in dict.fromkeys(c for c, _ in rec.segmenter.labels)
+    )
+    n = len(labelled)
+    out.print(f"taught {category} from {n} cloud{'' if n == 1 else 's'}; {model} now knows {known}")
+
+
+def _category_and_parts(
+    clouds: list[Path], category: str | None, parts: str | None
+) -> tuple[str, list[str]]:
+    """The category and its part names in label order: as given, else from the
+    layout ``seewhy data synth`` writes (the clouds' folder is the category and
+    ``parts.json`` beside it lists each category's parts)."""
+    folders = {path.resolve().parent for path in clouds}
+    folder = folders.pop() if len(folders) == 1 else None
+    listing = folder.parent / "parts.json" if folder else None
+    synthesised = listing is not None and listing.is_file()
+    category = (category or (folder.name if synthesised else "")).strip()
+    if not category:
+        raise typer.BadParameter("give the clouds' category", param_hint="--category")
+    if parts is not None:
+        names = [p.strip() for p in parts.split(",")]
+        if not all(names):
+            raise typer.BadParameter(f"an empty part name in {parts!r}", param_hint="--parts")
+        return category, names
+    if not synthesised:
+        where = f" (there is no {listing})" if listing else ""
+        raise typer.BadParameter(f"give the part names in label order{where}", "--parts")
+    try:
+        names = json.loads(listing.read_text()).get(category)
+    except (json.JSONDecodeError, AttributeError) as exc:
+        raise typer.BadParameter(f"{listing} is not a parts listing: {exc}", "--parts") from None
+    if not names:
+        raise typer.BadParameter(f"{listing} lists no parts of {category!r}", "--parts")
+    return category, [str(n) for n in names]
+
+
+def _part_of_each_point(path: Path, cloud: Cloud, names: list[str]) -> list[str]:
+    """Each point's part name; a cloud without labels, or with a label that names no
+    part, is refused (:class:`CloudFormatError`) before anything is taught."""
+    if cloud.labels is None:
+        raise CloudFormatError(path, "no per-point 'label' field (each point's part index)")
+    bad = np.flatnonzero((cloud.labels < 0) | (cloud.labels >= len(names)))
+    if len(bad):
+        listed = ", ".join(names)
+        problem = (
+            f"point {bad[0]} has label {cloud.labels[bad[0]]}, which names no part "
+            f"(labels 0–{len(names) - 1}: {listed})"
+        )
+        raise CloudFormatError(path, problem)
+    return [names[i] for i in cloud.labels]
+
+
 def see(
     cloud: Annotated[Path, typer.Argument(help="Point cloud (PCD, PLY, XYZ).")],
     model: ModelDir = Path("see-model"),
@@ -84,6 +185,7 @@ def see(
 
 
 def register(app: typer.Typer) -> None:
-    """Add ``see`` and ``see-train`` to the ``seewhy`` app."""
+    """Add ``see``, ``see-train`` and ``see-teach`` to the ``seewhy`` app."""
     app.command("see")(see)
     app.command("see-train")(train)
+    app.command("see-teach")(teach)

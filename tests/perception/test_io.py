@@ -88,8 +88,31 @@ def test_written_normals_read_back_with_labels(tmp_path):
         cloud = read_cloud(path)
         np.testing.assert_allclose(cloud.normals, nrm, atol=1e-6)
         np.testing.assert_allclose(cloud.points, pts, atol=1e-6)
-        if suffix == ".pcd":  # Open3D reads PLY and drops the label
-            np.testing.assert_array_equal(cloud.labels, labels)
+        np.testing.assert_array_equal(cloud.labels, labels)
+
+
+def test_ply_labels_read_from_ascii_big_endian_and_after_other_elements(tmp_path):
+    """Open3D drops a PLY's ``label`` property; the reader takes it from the file itself,
+    whatever the format and wherever the vertex element stands."""
+    header = "ply\nformat {fmt} 1.0\n{before}element vertex 3\nproperty float x\n"
+    header += "property float y\nproperty float z\nproperty uchar label\nend_header\n"
+    pts = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=float)
+    rows = zip(pts, (2, 0, 7), strict=True)
+    ascii_body = "".join(f"{x} {y} {z} {lab}\n" for (x, y, z), lab in rows)
+    (tmp_path / "a.ply").write_text(header.format(fmt="ascii", before="") + ascii_body)
+    np.testing.assert_array_equal(read_cloud(tmp_path / "a.ply").labels, [2, 0, 7])
+    rec = np.zeros(3, dtype=[("x", ">f4"), ("y", ">f4"), ("z", ">f4"), ("label", "u1")])
+    for i, c in enumerate("xyz"):
+        rec[c] = pts[:, i]
+    rec["label"] = (5, 4, 3)
+    before = "element camera 1\nproperty float fx\n"
+    text = header.format(fmt="binary_big_endian", before=before).encode()
+    (tmp_path / "b.ply").write_bytes(text + np.array([1.5], ">f4").tobytes() + rec.tobytes())
+    cloud = read_cloud(tmp_path / "b.ply")
+    np.testing.assert_allclose(cloud.points, pts)
+    np.testing.assert_array_equal(cloud.labels, [5, 4, 3])
+    write_ply(tmp_path / "c.ply", pts)
+    assert read_cloud(tmp_path / "c.ply").labels is None
 
 
 ASCII_PCD = (

@@ -13,6 +13,7 @@ import pytest
 from typer.testing import CliRunner
 
 from kb.store import KnowledgeBase
+from perception.features import read_view
 from perception.io import write_pcd, write_ply
 from perception.parts import PartConfig, Segmentation
 from perception.recognise import (
@@ -311,3 +312,85 @@ def test_occlusion_cut_is_a_proper_rotation_and_the_mask_occlude_keeps() -> None
         # still the outward normals of the (rotated) convex box
         centre = box.points.mean(axis=0) @ rotation
         assert np.mean(np.einsum("ij,ij->i", normals, kept - centre) > 0) > 0.99
+
+
+def _recognised_scores(model: Path, kb: str, cloud: Path) -> dict[str, float]:
+    with KnowledgeBase(kb) as store:
+        return Recogniser.load(model, store).see(read_view(cloud).points).scores
+
+
+def test_see_teach_learns_labelled_files_category_by_category(tmp_path) -> None:
+    """§6.4 open-ended through the CLI: ``data synth`` files taught one category per
+    command (the layout gives the category and its parts; a PLY with explicit
+    options) make the same recogniser as teaching the same clouds in one process."""
+    runner = CliRunner()
+    syn, model, kb = tmp_path / "syn", tmp_path / "model", f"sqlite:///{tmp_path / 'kb.db'}"
+    res = runner.invoke(app, ["data", "synth", "--out", str(syn), "--per-category", "3"]
+                        + ["--views", "1"])  # fmt: skip
+    assert res.exit_code == 0, res.output
+    names = json.loads((syn / "parts.json").read_text())
+    mugs = [syn / "mug" / f"00{i}_00.pcd" for i in range(2)]
+    res = runner.invoke(app, ["see-teach", *map(str, mugs), "--model", str(model), "--kb", kb])
+    assert res.exit_code == 0, res.output
+    assert "taught mug from 2 clouds" in res.output and "mug (body, handle)" in res.output
+    bottles = []
+    for i in range(2):
+        c = read_view(syn / "bottle" / f"00{i}_00.pcd")
+        bottles.append(tmp_path / f"bottle{i}.ply")
+        write_ply(bottles[-1], c.points, c.labels)
+    args = ["see-teach", *map(str, bottles), "--category", "bottle", "--parts"]
+    res = runner.invoke(app, [*args, ",".join(names["bottle"]), "--model", str(model), "--kb", kb])
+    assert res.exit_code == 0, res.output
+    taught_parts = " ".join(res.output.split()).split("bottle (")[-1].rstrip(")").split(", ")
+    assert sorted(taught_parts) == sorted(names["bottle"])
+
+    one_process = Recogniser()
+    for category, paths in (("mug", mugs), ("bottle", bottles)):
+        for path in paths:
+            c = read_view(path)
+            one_process.teach(c.points, [names[category][i] for i in c.labels], category)
+    held_out = syn / "bottle" / "002_00.pcd"
+    assert (
+        _recognised_scores(model, kb, held_out)
+        == one_process.see(read_view(held_out).points).scores
+    )
+    with KnowledgeBase(kb) as store:
+        assert Recogniser.load(model, store).learner.predict_one(
+            taught_features(names["mug"], "mug")
+        ) == one_process.learner.predict_one(taught_features(names["mug"], "mug"))
+
+
+def test_see_teach_refuses_bad_labels_and_mismatched_models_changing_nothing(tmp_path) -> None:
+    runner = CliRunner()
+    model, kb = tmp_path / "model", f"sqlite:///{tmp_path / 'kb.db'}"
+    view = generate_dataset(["mug"], per_category=1, views=1, seed=0)[0]
+    write_pcd(tmp_path / "mug.pcd", view.points, view.parts)
+    teach = ["see-teach", str(tmp_path / "mug.pcd"), "--category", "mug"]
+    res = runner.invoke(app, [*teach, "--parts", "body,handle", "--model", str(model), "--kb", kb])
+    assert res.exit_code == 0, res.output
+    saved = {p.name: p.read_bytes() for p in model.iterdir()}
+    with KnowledgeBase(kb) as store:
+        before = len(store.transactions())
+    handle = int(np.flatnonzero(view.parts == 1)[0])
+    res = runner.invoke(app, [*teach, "--parts", "body", "--model", str(model), "--kb", kb])
+    problem = f"mug.pcd: point {handle} has label 1, which names no part (labels 0–0: body)"
+    assert res.exit_code == 2 and problem in " ".join(res.output.split())
+    (tmp_path / "plain.xyz").write_text("".join(f"{i} {i % 3} {i % 5}\n" for i in range(40)))
+    res = runner.invoke(app, ["see-teach", str(tmp_path / "plain.xyz"), "--category", "mug"]
+                        + ["--parts", "body", "--model", str(model), "--kb", kb])  # fmt: skip
+    assert res.exit_code == 2 and "no per-point 'label' field" in res.output
+    res = runner.invoke(app, ["see-teach", str(tmp_path / "mug.pcd"), "--parts", "body"]
+                        + ["--model", str(model), "--kb", kb])  # fmt: skip
+    assert res.exit_code == 2 and "give the clouds' category" in " ".join(res.output.split())
+    fresh = tmp_path / "fresh"
+    res = runner.invoke(app, [*teach, "--parts", "body,handle", "--model", str(fresh), "--kb", kb])
+    text = " ".join(res.output.split())
+    assert res.exit_code == 2 and "the KB already holds a part recogniser's AABL" in text
+    other = f"sqlite:///{tmp_path / 'other.db'}"
+    res = runner.invoke(app, [*teach, "--parts", "body,handle", "--model", str(model)]
+                        + ["--kb", other])  # fmt: skip
+    assert res.exit_code == 2 and "the KB has no see:aabl" in " ".join(res.output.split())
+    assert not fresh.exists()
+    assert {p.name: p.read_bytes() for p in model.iterdir()} == saved
+    with KnowledgeBase(kb) as store:
+        assert len(store.transactions()) == before
