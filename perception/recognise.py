@@ -260,6 +260,19 @@ class Seen:
     scores: dict[str, float]
 
 
+def parts_of_points(labels: np.ndarray, names: list[str]) -> list[str]:
+    """Each point's part name: label i names ``names[i]`` (a labelled cloud, as
+    ``seewhy data synth`` or an expert's annotation writes it). A label that names no
+    part is a :class:`ValueError` saying which point and which labels are known."""
+    bad = np.flatnonzero((labels < 0) | (labels >= len(names)))
+    if len(bad):
+        raise ValueError(
+            f"point {bad[0]} has label {labels[bad[0]]}, which names no part "
+            f"(labels 0–{len(names) - 1}: {', '.join(names)})"
+        )
+    return [names[i] for i in labels]
+
+
 def _holds_aabl(kb) -> bool:
     try:
         AABL.load(kb, FRAMEWORK)
@@ -400,6 +413,15 @@ class Recogniser:
         with model_files.replaced(directory) as staging:
             self.segmenter.save(staging)
         self.learner.save(kb, FRAMEWORK, actor)
+
+    def known(self) -> dict[str, list[str]]:
+        """The categories taught, in teaching order, each with its parts."""
+        categories = dict.fromkeys(c for c, _ in self.segmenter.labels)
+        return {c: self.segmenter.parts_of(c) for c in categories}
+
+    def known_text(self) -> str:
+        """:meth:`known` in words: ``mug (body, handle); cup (body)``."""
+        return "; ".join(f"{c} ({', '.join(parts)})" for c, parts in self.known().items())
 
     @staticmethod
     def check_target(directory: str | Path) -> None:

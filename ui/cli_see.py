@@ -16,7 +16,6 @@ import json
 from pathlib import Path
 from typing import Annotated
 
-import numpy as np
 import typer
 from rich.console import Console
 
@@ -25,7 +24,7 @@ from kb.store import KnowledgeBase
 from perception.features import read_view
 from perception.io import Cloud
 from perception.io_checks import CloudFormatError
-from perception.recognise import Recogniser
+from perception.recognise import Recogniser, parts_of_points
 from perception.render import recognised, render_segmentations
 from perception.synthetic import CATEGORIES, generate_dataset
 from ui.cli_categories import tracked
@@ -102,12 +101,9 @@ def teach(
                 for _, cloud, each in tracked(labelled, f"teaching {category}")
             )
             rec = Recogniser.teach_saved(model, store, category, taught, actor)
-    known = "; ".join(
-        f"{c} ({', '.join(rec.segmenter.parts_of(c))})"
-        for c in dict.fromkeys(c for c, _ in rec.segmenter.labels)
-    )
     n = len(labelled)
-    out.print(f"taught {category} from {n} cloud{'' if n == 1 else 's'}; {model} now knows {known}")
+    clouds_taught = f"{n} cloud{'' if n == 1 else 's'}"
+    out.print(f"taught {category} from {clouds_taught}; {model} now knows {rec.known_text()}")
 
 
 def _category_and_parts(
@@ -145,15 +141,10 @@ def _part_of_each_point(path: Path, cloud: Cloud, names: list[str]) -> list[str]
     part, is refused (:class:`CloudFormatError`) before anything is taught."""
     if cloud.labels is None:
         raise CloudFormatError(path, "no per-point 'label' field (each point's part index)")
-    bad = np.flatnonzero((cloud.labels < 0) | (cloud.labels >= len(names)))
-    if len(bad):
-        listed = ", ".join(names)
-        problem = (
-            f"point {bad[0]} has label {cloud.labels[bad[0]]}, which names no part "
-            f"(labels 0–{len(names) - 1}: {listed})"
-        )
-        raise CloudFormatError(path, problem)
-    return [names[i] for i in cloud.labels]
+    try:
+        return parts_of_points(cloud.labels, names)
+    except ValueError as exc:
+        raise CloudFormatError(path, str(exc)) from None
 
 
 def see(

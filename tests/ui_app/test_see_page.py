@@ -217,3 +217,57 @@ def test_recognised_before_rows_name_the_parts_with_their_numbers() -> None:
     assert recognised_before(facts) == [
         {"object": "o", "category": "cup", "parts": "body like a cup (share 1.00, confidence 0.50)"}
     ]
+
+
+def teach_parts(open_page, model: Path, cloud: Path, category: str, parts: str) -> AppTest:
+    at = open_page("see")
+    at.text_input(key="see_model").set_value(str(model))
+    at.text_input(key="see_path").set_value(str(cloud))
+    at.text_input(key="see_teach_category").set_value(category)
+    at.text_input(key="see_teach_parts").set_value(parts)
+    at.button(key="see_teach").click().run()
+    assert not at.exception, at.exception
+    return at
+
+
+def test_teaching_a_labelled_cloud_adds_its_category_and_parts(
+    open_page, app_kb: KnowledgeBase, model: Path, tmp_path: Path
+) -> None:
+    """§6.4 open-ended in the app: a labelled bowl, never seen, is taught under the
+    expert's name; the segmenter and AABL then know it, and it can be recognised."""
+    bowl = generate_dataset(["bowl"], 1, 1, seed=0)[0]
+    cloud = tmp_path / "bowl.pcd"
+    write_pcd(cloud, bowl.points, bowl.parts)
+    names = ", ".join(bowl.part_names)
+    at = teach_parts(open_page, model, cloud, "bowl", names)
+    assert not at.error, texts(at.error)
+    known = "; ".join(f"{c} ({', '.join(p)})" for c, p in Recogniser.load(model, app_kb).known()
+                      .items())  # fmt: skip
+    assert f"now knows {known}." in texts(at.success)
+    assert "bowl (" in known and all(f"{c} (" in known for c in CATEGORIES)
+    assert app_kb.history()[-1].actor == at.session_state["actor"]
+    at = recognise(open_page, model, cloud)
+    assert "bowl" in list(at.dataframe[1].value["category"])
+
+
+def test_teaching_parts_refuses_unlabelled_clouds_and_wrong_part_lists(
+    open_page, app_kb: KnowledgeBase, trained: Trained, model: Path, tmp_path: Path
+) -> None:
+    saved = {p.name: p.read_bytes() for p in model.iterdir()}
+    before = len(app_kb.transactions())
+    at = teach_parts(open_page, model, trained.cloud, "mug", "body, handle")
+    assert "has no per-point `label` field" in texts(at.error)
+    mug = generate_dataset(["mug"], 1, 1, seed=0)[0]
+    cloud = tmp_path / "mug.pcd"
+    write_pcd(cloud, mug.points, mug.parts)
+    at = teach_parts(open_page, model, cloud, "mug", "body")
+    assert "Not taught: point" in texts(at.error) and "which names no part" in texts(at.error)
+    other = tmp_path / "notes"
+    other.mkdir()
+    (other / "todo.txt").write_text("not a model")
+    at = teach_parts(open_page, other, cloud, "mug", "body, handle")
+    assert "holds other files, not a part segmenter" in texts(at.error)
+    at = teach_parts(open_page, model, cloud, "", "body, handle")
+    assert "Name the category and every part first." in texts(at.warning)
+    assert {p.name: p.read_bytes() for p in model.iterdir()} == saved
+    assert len(app_kb.transactions()) == before

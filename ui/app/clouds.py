@@ -21,12 +21,13 @@ SUFFIXES = ("pcd", "ply", "xyz")
 @dataclass(frozen=True)
 class Cloud:
     """The points of the chosen cloud, its file name and default object id, and
-    the file's normals if it has them."""
+    the file's normals and per-point labels if it has them."""
 
     points: np.ndarray
     name: str
     stem: str
     normals: np.ndarray | None = None
+    labels: np.ndarray | None = None
 
 
 def cloud_inputs(prefix: str):
@@ -58,7 +59,7 @@ def _read(path: Path, name: str) -> Cloud | None:
     except OSError as exc:
         st.error(f"Cannot read the cloud `{name}`: {exc}", icon=":material/broken_image:")
         return None
-    return Cloud(read.points, Path(name).name, Path(name).stem, read.normals)
+    return Cloud(read.points, Path(name).name, Path(name).stem, read.normals, read.labels)
 
 
 def read_path(text: str) -> Cloud | None:

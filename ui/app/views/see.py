@@ -5,6 +5,10 @@ Pick a trained model (the segmenter directory of ``seewhy see-train`` or
 cloud (a PCD / PLY / XYZ path or an uploaded file); *Recognise* segments it,
 writes its part facts and category to the KB, and shows the category, the
 explanation, the part facts, the category scores and a picture of the parts.
+*Teach parts* teaches a labelled cloud (each point's part index in a ``label``
+field) as ``seewhy see-teach`` does: its category's parts to the segmenter and
+the category to AABL, under the expert's name (§6.4: new categories and parts at
+any time; the first teach of an empty directory creates the model).
 *Recognised before* lists the objects of the KB with a ``recognised_as`` fact
 (:func:`perception.recorded.recognitions`).
 """
@@ -18,7 +22,8 @@ from pathlib import Path
 import streamlit as st
 
 from kb.errors import KBError, NotFoundError
-from perception.recognise import FRAMEWORK, Recogniser, Seen
+from perception.model_files import ModelFormatError
+from perception.recognise import FRAMEWORK, Recogniser, Seen, parts_of_points
 from perception.recorded import explain_recorded, recognitions
 from perception.render import recognised
 from ui.app import session
@@ -115,6 +120,51 @@ def show(cloud: Cloud, object_id: str, seen: Seen) -> None:
         st.image(png(drawn), caption="Segmented parts", width="stretch")
 
 
+def teach_parts(where: Path, category: str, names: str, cloud: Cloud) -> None:
+    """Teach ``cloud``'s labelled parts (label i = the i-th of the comma-separated
+    ``names``) as a ``category`` and save the recogniser; a refusal is shown and
+    nothing is saved."""
+    parts = [n.strip() for n in names.split(",")]
+    if cloud.labels is None:
+        st.error(
+            f"`{cloud.name}` has no per-point `label` field: each point's part index "
+            "is what teaches the parts.",
+            icon=":material/block:",
+        )
+        return
+    try:
+        each = parts_of_points(cloud.labels, parts)
+        with st.spinner(f"Teaching {category}…"):
+            rec = Recogniser.teach_saved(where, session.kb(), category, [(cloud.points, each,
+                                         cloud.normals)], session.actor())  # fmt: skip
+    except (ValueError, ModelFormatError, KBError, OSError) as exc:
+        st.error(f"Not taught: {exc}", icon=":material/block:")
+        return
+    session.flash(f"Taught {category} with `{cloud.name}`; `{where}` now knows {rec.known_text()}.")
+    st.rerun()
+
+
+def teach_section(model: str, path: str, upload) -> None:
+    """The labelled-cloud teacher, on the cloud chosen above."""
+    with st.expander("Teach parts: a labelled cloud of a category"):
+        st.caption(
+            "The cloud chosen above, with each point's part index in a `label` field "
+            "(PCD or PLY, as `seewhy data synth` writes them): label i is the i-th part "
+            "named here. New categories and parts can be taught at any time (§6.4)."
+        )
+        left, right = st.columns(2)
+        category = left.text_input("Category", key="see_teach_category").strip()
+        names = right.text_input("Part names, in label order", key="see_teach_parts",
+                                 placeholder="body, handle")  # fmt: skip
+        if st.button("Teach", key="see_teach"):
+            if not category or not all(n.strip() for n in names.split(",")):
+                st.warning("Name the category and every part first.", icon=":material/info:")
+                return
+            cloud = read_chosen(path, upload)
+            if cloud is not None:
+                teach_parts(Path(model).expanduser(), category, names, cloud)
+
+
 def recognised_before(facts: list[dict]) -> list[dict]:
     """One row per recognised object: its latest category and the part facts written
     by that recognition (:func:`perception.recorded.recognitions`)."""
@@ -127,6 +177,7 @@ def recognised_before(facts: list[dict]) -> list[dict]:
 def render() -> None:
     """Draw the page."""
     st.title("See")
+    session.show_flash()
     st.caption(
         "Explained object recognition (thesis §6.5.3): parts → KB facts → AABL category. "
         f"The model is a segmenter directory plus the KB framework `{FRAMEWORK}` "
@@ -151,6 +202,7 @@ def render() -> None:
                 st.error(f"Cannot recognise `{cloud.name}`: {exc}", icon=":material/block:")
             else:
                 show(cloud, name, seen)
+    teach_section(model.strip(), path, upload)
     st.divider()
     st.subheader("Recognised before")
     rows = recognised_before(session.kb().facts())
