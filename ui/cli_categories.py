@@ -59,6 +59,7 @@ def teach(
         int, typer.Option(min=2, help="Visual words of a new model's dictionary.")
     ] = 90,
     seed: Annotated[int, typer.Option(help="Seed of a new model's dictionary.")] = 0,
+    actor: Actor = None,
 ) -> None:
     """Teach LABEL with each cloud and save the model and its KB facts.
 
@@ -79,7 +80,7 @@ def teach(
         views = _read_all(clouds)
         with KnowledgeBase(kb) as store:
             taught = ((c.points, c.normals) for _, c in tracked(views, f"teaching {label}"))
-            agent = PerceptionAgent.teach_saved(model, label, taught, store, dictionary)
+            agent = PerceptionAgent.teach_saved(model, label, taught, store, dictionary, actor)
     known = ", ".join(f"{c} ({_views(n)})" for c, n in agent.learner.views.items())
     out.print(f"taught {label} {_views(len(views))}; the model in {model} knows {known}")
 
@@ -109,6 +110,7 @@ def ask(
         Path | None,
         typer.Option("--png", help="Draw each cloud's keypoints by the category they lean to."),
     ] = None,
+    actor: Actor = None,
 ) -> None:
     """Name each cloud's category, say why, and record the answer in the KB.
 
@@ -135,7 +137,7 @@ def ask(
         ]
         with (
             KnowledgeBase(kb) as store,
-            store.transaction(source="perception", note="seewhy perceive ask") as tx,
+            store.transaction(actor, source="perception", note="seewhy perceive ask") as tx,
         ):
             for path, answer, evidence in answers:
                 agent.record(tx, object_id or path.stem, answer, evidence)

@@ -274,12 +274,16 @@ def test_perceive_forget_drops_one_category_and_only_its_own_facts(tmp_path, goo
 def test_perceive_ask_with_one_category_has_nothing_to_draw(tmp_path, good_dir):
     common = ["--model", str(tmp_path / "model"), "--kb", f"sqlite:///{tmp_path / 'kb.db'}"]
     bowl = str(good_dir / "bowl.pcd")
-    res = runner.invoke(app, ["perceive", "teach", "bowl", bowl, *common, "--dictionary-size", "9"])
+    teach = ["perceive", "teach", "bowl", bowl, *common, "--dictionary-size", "9"]
+    res = runner.invoke(app, [*teach, "--actor", "dr-bowl"])
     assert res.exit_code == 0, res.output
-    res = runner.invoke(app, ["perceive", "ask", bowl, *common, "--png", str(tmp_path / "w.png")])
+    ask = ["perceive", "ask", bowl, *common, "--png", str(tmp_path / "w.png")]
+    res = runner.invoke(app, [*ask, "--actor", "dr-ask"])
     text = " ".join(res.output.split())
     assert res.exit_code == 0 and "bowl.pcd: bowl (confidence 1.00)" in text, text
     assert "there is no runner-up to weigh" in text and not (tmp_path / "w.png").exists()
+    with KnowledgeBase(common[-1]) as kb:  # who taught and who asked, as --actor says
+        assert [t.actor for t in kb.transactions()] == ["dr-bowl", "dr-ask"]
 
 
 def test_perceive_bad_input_is_refused_with_nothing_written(tmp_path, good_dir):
