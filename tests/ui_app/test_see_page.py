@@ -55,14 +55,18 @@ def texts(elements) -> str:
     return "\n".join(str(e.value) for e in elements)
 
 
-def recognise(open_page, model: Path, cloud: Path, object_id: str = "") -> AppTest:
+def submit(open_page, button: str, **inputs: str | Path) -> AppTest:
+    """Open the See page, fill the text inputs ``see_<name>`` and click ``button``."""
     at = open_page("see")
-    at.text_input(key="see_model").set_value(str(model))
-    at.text_input(key="see_path").set_value(str(cloud))
-    at.text_input(key="see_object").set_value(object_id)
-    at.button(key="see_run").click().run()
+    for name, value in inputs.items():
+        at.text_input(key=f"see_{name}").set_value(str(value))
+    at.button(key=button).click().run()
     assert not at.exception, at.exception
     return at
+
+
+def recognise(open_page, model: Path, cloud: Path, object_id: str = "") -> AppTest:
+    return submit(open_page, "see_run", model=model, path=cloud, object=object_id)
 
 
 def test_recognising_a_file_shows_the_category_explanation_parts_and_picture(
@@ -220,14 +224,8 @@ def test_recognised_before_rows_name_the_parts_with_their_numbers() -> None:
 
 
 def teach_parts(open_page, model: Path, cloud: Path, category: str, parts: str) -> AppTest:
-    at = open_page("see")
-    at.text_input(key="see_model").set_value(str(model))
-    at.text_input(key="see_path").set_value(str(cloud))
-    at.text_input(key="see_teach_category").set_value(category)
-    at.text_input(key="see_teach_parts").set_value(parts)
-    at.button(key="see_teach").click().run()
-    assert not at.exception, at.exception
-    return at
+    inputs = {"teach_category": category, "teach_parts": parts}
+    return submit(open_page, "see_teach", model=model, path=cloud, **inputs)
 
 
 def test_teaching_a_labelled_cloud_adds_its_category_and_parts(
