@@ -284,10 +284,10 @@ class PerceptionAgent:
         """Whether ``directory`` holds a saved agent."""
         return (Path(directory) / "descriptor.json").is_file()
 
-    @staticmethod
-    def check_target(directory: str | Path) -> None:
+    @classmethod
+    def check_target(cls, directory: str | Path) -> None:
         """Refuse a save target that exists and is neither empty nor a saved agent."""
-        model_files.check_target(directory, "descriptor.json", "perception model")
+        model_files.check_target(directory, cls.saved_in(directory), "perception model")
 
     @classmethod
     def load(cls, directory: str | Path) -> PerceptionAgent:

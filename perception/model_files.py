@@ -38,11 +38,11 @@ def reading_model(directory: str | Path) -> Iterator[None]:
         raise ModelFormatError(directory, str(exc)) from exc
 
 
-def check_target(directory: str | Path, marker: str, kind: str) -> None:
-    """Refuse a save target that exists and is neither empty nor a saved ``kind``
-    (a directory holding ``marker``), so that nothing else is ever replaced."""
+def check_target(directory: str | Path, saved: bool, kind: str) -> None:
+    """Refuse a save target that exists and is neither empty nor (``saved``) a saved
+    ``kind``, so that nothing else is ever replaced."""
     directory = Path(directory)
-    if directory.exists() and not (directory / marker).is_file() and any(directory.iterdir()):
+    if directory.exists() and not saved and any(directory.iterdir()):
         raise FileExistsError(
             f"{directory} holds other files, not a {kind}; give an empty or new directory"
         )

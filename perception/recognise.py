@@ -25,6 +25,7 @@ docstring and ``bench/RESULTS.md``.
 
 from __future__ import annotations
 
+import json
 from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -423,15 +424,21 @@ class Recogniser:
         """:meth:`known` in words: ``mug (body, handle); cup (body)``."""
         return "; ".join(f"{c} ({', '.join(parts)})" for c, parts in self.known().items())
 
-    @staticmethod
-    def check_target(directory: str | Path) -> None:
+    @classmethod
+    def check_target(cls, directory: str | Path) -> None:
         """Refuse a save target that exists and is neither empty nor a saved segmenter."""
-        model_files.check_target(directory, "parts.json", "part segmenter")
+        model_files.check_target(directory, cls.saved_in(directory), "part segmenter")
 
     @staticmethod
     def saved_in(directory: str | Path) -> bool:
-        """Whether ``directory`` holds a saved segmenter."""
-        return (Path(directory) / "parts.json").is_file()
+        """Whether ``directory`` holds a saved segmenter: a ``parts.json`` with the
+        segmenter's configuration, not the part listing ``seewhy data synth`` writes
+        under the same name."""
+        header = Path(directory) / "parts.json"
+        try:
+            return "config" in json.loads(header.read_text())
+        except (OSError, ValueError, TypeError):
+            return False
 
     @classmethod
     def load(cls, directory: str | Path, kb, clean: bool = True) -> Recogniser:

@@ -330,6 +330,9 @@ def test_see_teach_learns_labelled_files_category_by_category(tmp_path) -> None:
     assert res.exit_code == 0, res.output
     names = json.loads((syn / "parts.json").read_text())
     mugs = [syn / "mug" / f"00{i}_00.pcd" for i in range(2)]
+    res = runner.invoke(app, ["see-teach", str(mugs[0]), "--model", str(syn), "--kb", kb])
+    assert res.exit_code == 2, res.output  # data synth's parts.json is not a saved segmenter
+    assert "holds other files, not a part segmenter" in " ".join(res.output.split())
     res = runner.invoke(app, ["see-teach", *map(str, mugs), "--model", str(model), "--kb", kb])
     assert res.exit_code == 0, res.output
     assert "taught mug from 2 clouds" in res.output and "mug (body, handle)" in res.output
