@@ -11,7 +11,10 @@
    train the part segmenter and AABL (:class:`perception.recognise.Recogniser`,
    framework ``see:aabl``); a held-out complete object and an occluded one
    (§6.5.3.1) are recognised, their part facts written to the KB, and the
-   answers explained.
+   answers explained. Then an expert's labelled clouds of a category the
+   recogniser has never seen (a lamp) are written as ``seewhy data synth``
+   writes them, read back and taught as ``seewhy see-teach`` does (§6.4:
+   new categories and parts at any time), and a held-out lamp is recognised.
    *Real scans* (3b, §4.3.5): Local-HDP (:class:`perception.agent.PerceptionAgent`,
    as ``seewhy perceive teach`` / ``ask`` run it) is taught two rotated, cropped
    views of each real object in ``data/pointclouds/good`` and asked a third; the
@@ -30,6 +33,7 @@ objects (the test suite's smoke run) but runs every step.
 
 from __future__ import annotations
 
+import json
 import random
 import time
 from pathlib import Path
@@ -50,9 +54,11 @@ from learners.evaluate import run_once
 from learners.explain import explain_prediction
 from learners.scenarios import BEHAVIOURS, scenario
 from perception.agent import PerceptionAgent, synthetic_dictionary
+from perception.features import read_view
+from perception.io import write_pcd
 from perception.real_views import read_scans, rotated_crops
 from perception.recognise import FRAMEWORK as SEE_FRAMEWORK
-from perception.recognise import Recogniser, add_expert_argument, occlude
+from perception.recognise import Recogniser, add_expert_argument, occlude, parts_of_points
 from perception.render import render_segmentations, word_leaning
 from perception.synthetic import generate_dataset
 from reasoning import extensions
@@ -75,6 +81,7 @@ SEE_CATEGORIES = {
     "full": ["mug", "cup", "bottle", "bowl", "can", "hammer"],
 }
 SEE_INSTANCES = {"quick": (2, 1), "full": (3, 2)}  # (instances per category, views each)
+NEW_CATEGORY = "lamp"  # taught from labelled files after the others (§6.4 open-ended)
 EXPERT = "mugs_without_handle"
 EXPERT_ACTOR = "dr-mug"
 
@@ -154,6 +161,35 @@ def _see(store: KnowledgeBase, rec: Recogniser) -> None:
                 expand=False,
             )
         )
+
+
+def _teach_new_category(store: KnowledgeBase, model_dir: Path, out_dir: Path) -> Recogniser:
+    """§6.4 open-ended: two labelled clouds of a category the recogniser has not seen,
+    written in ``seewhy data synth``'s layout, read back and taught as ``seewhy
+    see-teach`` does; a held-out one is then recognised. Returns the recogniser as
+    saved, attached to the KB."""
+    folder = out_dir / "labelled" / NEW_CATEGORY
+    folder.mkdir(parents=True, exist_ok=True)
+    views = generate_dataset([NEW_CATEGORY], per_category=2, views=1, seed=0)
+    names = list(views[0].part_names)
+    (folder.parent / "parts.json").write_text(json.dumps({NEW_CATEGORY: names}, indent=1) + "\n")
+    files = [folder / f"{v.instance:03d}_{v.view:02d}.pcd" for v in views]
+    for path, v in zip(files, views, strict=True):
+        write_pcd(path, v.points, v.parts)
+    clouds = [read_view(path) for path in files]
+    taught = [(c.points, parts_of_points(c.labels, names), None) for c in clouds]
+    rec = Recogniser.teach_saved(model_dir, store, NEW_CATEGORY, taught, actor="demo")
+    rec.learner.attach(store, SEE_FRAMEWORK)
+    out.print(
+        f"an expert's labelled {NEW_CATEGORY}s ({', '.join(names)}), taught as "
+        f"[bold]seewhy see-teach {_shown(folder)}/*.pcd --model {_shown(model_dir)}[/]: "
+        f"the recogniser knows {rec.known_text()}"
+    )
+    held = generate_dataset([NEW_CATEGORY], per_category=1, views=1, seed=3)[0]
+    seen = rec.see(held.points, store, f"demo-{NEW_CATEGORY}")
+    title = f"demo-{NEW_CATEGORY} (a held-out {NEW_CATEGORY}) → {seen.category}"
+    out.print(Panel(seen.text, title=title, expand=False))
+    return rec
 
 
 def _real_scans(store: KnowledgeBase, model_dir: Path, quick: bool) -> None:
@@ -277,6 +313,7 @@ def demo(
         rec.learner.attach(store, SEE_FRAMEWORK)
         out.print(f"segmenter saved to {out_dir / 'see-model'}; AABL to [bold]{SEE_FRAMEWORK}[/]")
         _see(store, rec)
+        rec = _teach_new_category(store, out_dir / "see-model", out_dir)
         out.rule("3b. real scans: Local-HDP taught on site (§4.3.5)")
         _real_scans(store, out_dir / "perceive-model", quick)
         out.rule("4. expert injection (§6.1)")

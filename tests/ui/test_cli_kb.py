@@ -104,6 +104,13 @@ def test_demo_runs_twice_on_the_same_kb(kb_url, tmp_path):
     assert "AABL predicts" in text  # the failure-recovery learner explains a prediction
     assert "demo-mug (a held-out mug) → mug" in text
     assert "demo-mug-occluded (a held-out mug) →" in text
+    # §6.4 open-ended: labelled lamp files, taught as see-teach does, and a lamp recognised
+    assert "demo-lamp (a held-out lamp) → lamp" in text and "lamp (" in text
+    listing = json.loads((tmp_path / "out" / "labelled" / "parts.json").read_text())
+    assert (
+        sorted(listing) == ["lamp"]
+        and len(list((tmp_path / "out" / "labelled" / "lamp").iterdir())) == 2
+    )
     assert "expert argument 'some mugs have no handle' by dr-mug" in text
     assert "retracted: → cup (as before: True)" in text
     assert not [a for a in store.arguments("see:aabl") if a.source == "expert"]
