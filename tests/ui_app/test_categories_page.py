@@ -7,6 +7,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 from streamlit.testing.v1 import AppTest
 
@@ -165,3 +166,46 @@ def test_forget_drops_a_category_under_the_experts_name(
     subjects = {f["subject"] for f in app_kb.facts()}
     assert "category:bwol" not in subjects and {"category:bowl", "category:plate"} <= subjects
     assert app_kb.transactions()[-1].actor == "dr-typo"
+
+
+def teach_uploads(open_page, model: Path, files: list[tuple[str, bytes]], label: str) -> AppTest:
+    at = open_page("categories")
+    at.text_input(key="cat_model").set_value(str(model)).run()
+    uploads = [(name, data, "application/octet-stream") for name, data in files]
+    at.file_uploader(key="cat_uploads").set_value(uploads).run()
+    at.text_input(key="cat_many_label").set_value(label)
+    at.button(key="cat_teach_many").click().run()
+    assert not at.exception, at.exception
+    return at
+
+
+def test_several_uploaded_views_are_taught_at_once(
+    open_page, app_kb: KnowledgeBase, model: Path, tmp_path: Path
+) -> None:
+    """As ``seewhy perceive teach vase A B``: one new category, both views, one save."""
+    vase = read_view(GOOD / "vase.pcd")
+    write_pcd(tmp_path / "half.pcd", vase.points[vase.points[:, 0] > np.median(vase.points[:, 0])])
+    files = [("vase_a.pcd", (GOOD / "vase.pcd").read_bytes()),
+             ("vase_b.pcd", (tmp_path / "half.pcd").read_bytes())]  # fmt: skip
+    at = teach_uploads(open_page, model, files, "vase")
+    assert not at.error, texts(at.error)
+    expected = "Taught vase with `vase_a.pcd`, `vase_b.pcd`: its model has 2 view(s) now."
+    assert [s.value for s in at.success] == [expected]
+    assert PerceptionAgent.load(model).learner.views == {"bowl": 1, "plate": 1, "vase": 2}
+    facts = {f["predicate"]: f["object"] for f in app_kb.facts("category:vase")}
+    assert facts["taught_views"] == "2"
+
+
+def test_one_unreadable_upload_teaches_none_of_them(
+    open_page, app_kb: KnowledgeBase, model: Path
+) -> None:
+    saved = {p.name: p.read_bytes() for p in model.iterdir()}
+    before = len(app_kb.transactions())
+    good = ("vase.pcd", (GOOD / "vase.pcd").read_bytes())
+    bad = ("broken.pcd", b"VERSION 0.7\nFIELDS x y z\nDATA ascii\n1 2 3\n")
+    at = teach_uploads(open_page, model, [good, bad], "vase")
+    assert "Cannot read the cloud `broken.pcd" in texts(at.error)
+    at = teach_uploads(open_page, model, [good], "")
+    assert "Type their category first." in texts(at.warning)
+    assert {p.name: p.read_bytes() for p in model.iterdir()} == saved
+    assert len(app_kb.transactions()) == before

@@ -10,9 +10,11 @@ as ``seewhy why NAME --object`` does. *Teach* adds the cloud to a
 category's model and saves the model and its KB facts under the expert's name
 (:meth:`perception.agent.PerceptionAgent.teach_saved`): a category never taught
 before is created, and teaching the right category after a wrong answer is the
-correction of §4.3.5. The first teach of a new directory builds its dictionary
-from synthetic views (:func:`perception.agent.synthetic_dictionary`), as the CLI
-does. *Forget* drops a category taught by mistake, as ``seewhy perceive forget``.
+correction of §4.3.5; *Teach several* does the same with several uploaded
+views at once, as ``seewhy perceive teach LABEL CLOUD…``. The first teach of a
+new directory builds its dictionary from synthetic views
+(:func:`perception.agent.synthetic_dictionary`), as the CLI does. *Forget* drops a
+category taught by mistake, as ``seewhy perceive forget``.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from perception.model_files import ModelFormatError
 from perception.recorded import explain_recorded, local_hdp_answers
 from perception.render import word_leaning
 from ui.app import session
-from ui.app.clouds import Cloud, cloud_inputs, png, read_chosen
+from ui.app.clouds import SUFFIXES, Cloud, cloud_inputs, png, read_chosen, read_upload
 
 MODEL_ENV = "SEEWHY_PERCEIVE_MODEL"
 DEFAULT_MODEL = "perceive-model"  # as `seewhy perceive teach --model`; the demo: <out>/…
@@ -110,20 +112,38 @@ def ask(agent: PerceptionAgent, cloud: Cloud, object_id: str) -> None:
         )
 
 
-def teach(where: Path, label: str, cloud: Cloud) -> None:
-    """Teach ``cloud`` as ``label``, save, and rerun so that the page shows the model
-    as saved; a refusal is shown and nothing is saved."""
+def teach(where: Path, label: str, clouds: list[Cloud]) -> None:
+    """Teach every cloud of ``clouds`` as ``label``, save, and rerun so that the page
+    shows the model as saved; a refusal is shown and nothing is saved."""
     try:
         with st.spinner(f"Teaching {label}…"):
             agent = PerceptionAgent.teach_saved(
-                where, label, [(cloud.points, cloud.normals)], session.kb(), actor=session.actor()
-            )
+                where, label, [(c.points, c.normals) for c in clouds], session.kb(),
+                actor=session.actor(),
+            )  # fmt: skip
     except (FileExistsError, ModelFormatError, KBError, OSError) as exc:
         st.error(f"Not taught: {exc}", icon=":material/block:")
         return
     n = agent.learner.views[label]
-    session.flash(f"Taught {label} with `{cloud.name}`: its model has {n} view(s) now.")
+    names = ", ".join(f"`{c.name}`" for c in clouds)
+    session.flash(f"Taught {label} with {names}: its model has {n} view(s) now.")
     st.rerun()
+
+
+def teach_several(where: Path) -> None:
+    """Several views of one category taught at once, as ``seewhy perceive teach LABEL
+    CLOUD…``; when any file cannot be read, each such file is named and none is taught."""
+    with st.expander("Teach several views of one category at once"):
+        uploads = st.file_uploader("Cloud files", type=list(SUFFIXES), accept_multiple_files=True,
+                                   key="cat_uploads")  # fmt: skip
+        label = st.text_input("Their category", key="cat_many_label").strip()
+        if st.button("Teach all", key="cat_teach_many", disabled=not uploads):
+            if not label:
+                st.warning("Type their category first.", icon=":material/info:")
+                return
+            clouds = [read_upload(u) for u in uploads]
+            if all(c is not None for c in clouds):
+                teach(where, label, clouds)
 
 
 def forget(where: Path, label: str) -> None:
@@ -187,7 +207,7 @@ def act(where: Path, agent: PerceptionAgent | None, path: str, upload, object_id
     if cloud is None:
         return
     if label is not None:
-        teach(where, label, cloud)
+        teach(where, label, [cloud])
     elif agent is not None:
         ask(agent, cloud, object_id or cloud.stem)
 
@@ -226,6 +246,7 @@ def render() -> None:
     taught = right.button("Teach", key="cat_teach")
     if asked or taught:
         act(where, agent, path, upload, object_id.strip(), label if taught else None)
+    teach_several(where)
     st.divider()
     asked_before()
 
