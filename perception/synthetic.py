@@ -13,8 +13,10 @@ out. Every point keeps its part label. Everything is deterministic by seed.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import json
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -429,3 +431,23 @@ def generate_complete(
 
 CLOUDS = {"views": generate_dataset, "complete": generate_complete}
 """The two kinds of synthetic cloud by name: camera views or whole models."""
+
+
+def write_labelled(views: Iterable[View], out_dir: Path, fmt: str = "pcd") -> list[Path]:
+    """Write ``views`` as ``seewhy data synth`` lays them out (and ``seewhy see-teach``
+    reads them): ``out_dir/<category>/<instance>_<view>.<fmt>`` with each point's part
+    index as its ``label`` (and the normals, if the view has them), and
+    ``out_dir/parts.json`` with each category's part names in label order. Returns
+    the clouds' paths."""
+    from perception.io import write_pcd, write_ply
+
+    write = {"pcd": write_pcd, "ply": write_ply}[fmt]
+    paths, parts = [], {}
+    for v in views:
+        folder = out_dir / v.category
+        folder.mkdir(parents=True, exist_ok=True)
+        paths.append(folder / f"{v.instance:03d}_{v.view:02d}.{fmt}")
+        write(paths[-1], v.points, v.parts, v.normals)
+        parts[v.category] = list(v.part_names)
+    (out_dir / "parts.json").write_text(json.dumps(parts, indent=1) + "\n")
+    return paths

@@ -18,8 +18,7 @@ from rich.progress import Progress
 from rich.table import Table
 
 from perception.evaluate import EvalPlan, full_evaluation
-from perception.io import write_pcd, write_ply
-from perception.synthetic import CATEGORIES, CLOUDS
+from perception.synthetic import CATEGORIES, CLOUDS, write_labelled
 from ui import cli_categories
 from ui.cli_kb import require_directory, require_folder, user_errors
 
@@ -51,15 +50,9 @@ def synth(
     if fmt not in ("pcd", "ply"):
         raise typer.BadParameter("--format must be pcd or ply")
     require_folder(out_dir, "--out")
-    write = write_pcd if fmt == "pcd" else write_ply
-    parts: dict[str, list[str]] = {}
     with user_errors():
-        for v in CLOUDS["complete" if complete else "views"](None, per_category, views, seed):
-            folder = out_dir / v.category
-            folder.mkdir(parents=True, exist_ok=True)
-            write(folder / f"{v.instance:03d}_{v.view:02d}.{fmt}", v.points, v.parts, v.normals)
-            parts[v.category] = list(v.part_names)
-        (out_dir / "parts.json").write_text(json.dumps(parts, indent=1) + "\n")
+        write_labelled(CLOUDS["complete" if complete else "views"](None, per_category, views, seed),
+                       out_dir, fmt)  # fmt: skip
     kind = "complete samples" if complete else "views"
     out.print(f"{len(CATEGORIES)} categories × {per_category} × {views} {kind} → {out_dir}")
 

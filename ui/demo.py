@@ -33,7 +33,6 @@ objects (the test suite's smoke run) but runs every step.
 
 from __future__ import annotations
 
-import json
 import random
 import time
 from pathlib import Path
@@ -55,12 +54,11 @@ from learners.explain import explain_prediction
 from learners.scenarios import BEHAVIOURS, scenario
 from perception.agent import PerceptionAgent, synthetic_dictionary
 from perception.features import read_view
-from perception.io import write_pcd
 from perception.real_views import read_scans, rotated_crops
 from perception.recognise import FRAMEWORK as SEE_FRAMEWORK
 from perception.recognise import Recogniser, add_expert_argument, occlude, parts_of_points
 from perception.render import render_segmentations, word_leaning
-from perception.synthetic import generate_dataset
+from perception.synthetic import generate_dataset, write_labelled
 from reasoning import extensions
 from reasoning.explain import explain
 from ui.cli_kb import KbUrl, require_folder, user_errors
@@ -168,16 +166,12 @@ def _teach_new_category(store: KnowledgeBase, model_dir: Path, out_dir: Path) ->
     written in ``seewhy data synth``'s layout, read back and taught as ``seewhy
     see-teach`` does; a held-out one is then recognised. Returns the recogniser as
     saved, attached to the KB."""
-    folder = out_dir / "labelled" / NEW_CATEGORY
-    folder.mkdir(parents=True, exist_ok=True)
     views = generate_dataset([NEW_CATEGORY], per_category=2, views=1, seed=0)
     names = list(views[0].part_names)
-    (folder.parent / "parts.json").write_text(json.dumps({NEW_CATEGORY: names}, indent=1) + "\n")
-    files = [folder / f"{v.instance:03d}_{v.view:02d}.pcd" for v in views]
-    for path, v in zip(files, views, strict=True):
-        write_pcd(path, v.points, v.parts)
+    files = write_labelled(views, out_dir / "labelled")
+    folder = files[0].parent
     clouds = [read_view(path) for path in files]
-    taught = [(c.points, parts_of_points(c.labels, names), None) for c in clouds]
+    taught = [(c.points, parts_of_points(c.labels, names), c.normals) for c in clouds]
     rec = Recogniser.teach_saved(model_dir, store, NEW_CATEGORY, taught, actor="demo")
     rec.learner.attach(store, SEE_FRAMEWORK)
     out.print(

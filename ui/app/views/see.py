@@ -120,11 +120,9 @@ def show(cloud: Cloud, object_id: str, seen: Seen) -> None:
         st.image(png(drawn), caption="Segmented parts", width="stretch")
 
 
-def teach_parts(where: Path, category: str, names: str, cloud: Cloud) -> None:
-    """Teach ``cloud``'s labelled parts (label i = the i-th of the comma-separated
-    ``names``) as a ``category`` and save the recogniser; a refusal is shown and
-    nothing is saved."""
-    parts = [n.strip() for n in names.split(",")]
+def teach_parts(where: Path, category: str, parts: list[str], cloud: Cloud) -> None:
+    """Teach ``cloud``'s labelled parts (label i = ``parts[i]``) as a ``category`` and
+    save the recogniser; a refusal is shown and nothing is saved."""
     if cloud.labels is None:
         st.error(
             f"`{cloud.name}` has no per-point `label` field: each point's part index "
@@ -157,12 +155,13 @@ def teach_section(model: str, path: str, upload) -> None:
         names = right.text_input("Part names, in label order", key="see_teach_parts",
                                  placeholder="body, handle")  # fmt: skip
         if st.button("Teach", key="see_teach"):
-            if not category or not all(n.strip() for n in names.split(",")):
+            parts = [n.strip() for n in names.split(",")]
+            if not category or not all(parts):
                 st.warning("Name the category and every part first.", icon=":material/info:")
                 return
             cloud = read_chosen(path, upload)
             if cloud is not None:
-                teach_parts(Path(model).expanduser(), category, names, cloud)
+                teach_parts(Path(model).expanduser(), category, parts, cloud)
 
 
 def recognised_before(facts: list[dict]) -> list[dict]:
