@@ -1066,17 +1066,33 @@ class KnowledgeBase:
             )
         return g
 
-    def facts(self, subject: str | None = None, framework: str | None = None) -> list[dict]:
-        """Live facts, optionally of one subject or framework."""
+    def facts(
+        self,
+        subject: str | None = None,
+        framework: str | None = None,
+        *,
+        predicate: str | None = None,
+        retracted: bool = False,
+    ) -> list[dict]:
+        """Live facts, optionally of one subject, framework or predicate, oldest first.
+
+        With ``retracted`` the retracted ones come too, and every fact says in which
+        transaction it was created and retracted (``created_tx``, ``retracted_tx``,
+        None while live): what a caller needs to see what an undo will bring back."""
         f = s.facts
-        query = select(f).where(f.c.retracted_tx.is_(None)).order_by(f.c.id)
+        query = select(f).order_by(f.c.id)
+        if not retracted:
+            query = query.where(f.c.retracted_tx.is_(None))
         if subject is not None:
             query = query.where(f.c.subject == subject)
+        if predicate is not None:
+            query = query.where(f.c.predicate == predicate)
         with self._read() as conn:
             if framework is not None:
                 query = query.where(f.c.framework_id == self._framework(conn, framework).id)
             rows = conn.execute(query).all()
         keys = ("id", "subject", "predicate", "object", "confidence", "provenance", "actor")
+        keys += ("created_tx", "retracted_tx") if retracted else ()
         return [{k: getattr(row, k) for k in keys} for row in rows]
 
     def history(self, framework: str | None = None, limit: int | None = None) -> list[Change]:

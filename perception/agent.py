@@ -6,7 +6,9 @@ A view (points, metres) goes through the feature layer
 :class:`perception.local_hdp.LocalHDP`. :meth:`PerceptionAgent.save` writes
 the model blobs (``.npz``) and the dictionary into a directory and, given a
 KB, one fact per category pointing to its blob; :meth:`load` restores an agent
-that answers exactly as before.
+that answers exactly as before. Blobs are named after the state they hold and
+kept while a KB fact names them, so ``kb undo`` of a teach or forget can bring
+the model back with the facts (:mod:`perception.undo`).
 
 The dictionary of a new agent (:func:`synthetic_dictionary`) is built once from
 a pool of synthetic views of every generator category (§4.3.3 builds it from a
@@ -184,16 +186,22 @@ class PerceptionAgent:
         value changed is retracted and the new one added.
 
         The directory is replaced whole: the agent is written into a fresh folder
-        beside it, then swapped in, so a failed save leaves the old one.
+        beside it, then swapped in, so a failed save leaves the old one. Given
+        ``kb``, the blobs of earlier states that its facts (live or retracted)
+        still name are kept in it, so that ``kb undo`` can go back to them
+        (:func:`perception.undo.undo`).
 
         A directory that holds anything but a saved agent is refused
         (:class:`FileExistsError`), so that nothing else is ever replaced."""
         directory = Path(directory).resolve()
         self.check_target(directory)
+        named = named_blobs(kb, directory) if kb is not None else []
         with model_files.replaced(directory) as staging:
             names = self.learner.save(staging)
             np.save(staging / "dictionary.npy", self.dictionary.words)
             (staging / "descriptor.json").write_text(json.dumps(asdict(self.config)))
+            for blob in named:
+                model_files.keep(blob, staging)
         if kb is not None:
             blobs = {label: directory / path.name for label, path in names.items()}
             self._record(kb, directory, blobs, actor)
@@ -290,9 +298,19 @@ class PerceptionAgent:
         model_files.check_target(directory, cls.saved_in(directory), "perception model")
 
     @classmethod
-    def load(cls, directory: str | Path) -> PerceptionAgent:
+    def load(cls, directory: str | Path, blobs: dict[str, str] | None = None) -> PerceptionAgent:
+        """The agent saved in ``directory``; with ``blobs`` (label → blob file name),
+        those categories' models instead of the ones it was saved with."""
         directory = Path(directory)
         with reading_model(directory):
             config = DescriptorConfig(**json.loads((directory / "descriptor.json").read_text()))
             dictionary = Dictionary(np.load(directory / "dictionary.npy"))
-            return cls(dictionary, LocalHDP.load(directory), config)
+            return cls(dictionary, LocalHDP.load(directory, blobs), config)
+
+
+def named_blobs(kb, directory: Path) -> list[Path]:
+    """The blobs in ``directory`` that a ``local_hdp_model`` fact of ``kb``, live or
+    retracted, points at."""
+    facts = kb.facts(predicate=MODEL_FACTS[0], retracted=True)
+    paths = dict.fromkeys(Path(f["object"]) for f in facts)
+    return [path for path in paths if path.parent == directory]

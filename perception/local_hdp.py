@@ -25,6 +25,7 @@ averaging step), so each peer runs in its better form.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import zlib
 from dataclasses import asdict, dataclass, field
@@ -133,13 +134,19 @@ class LocalHDP:
 
     # -- persistence: one .npz per category plus a JSON header -------------------------
     def save(self, directory: str | Path) -> dict[str, Path]:
-        """Write ``local_hdp.json`` and ``<i>.npz`` per category; returns label → blob path."""
+        """Write ``local_hdp.json`` and one blob per category; returns label → blob.
+
+        A blob is named after what it holds (:func:`blob_name`), so a category
+        whose model did not change keeps its file, and a state once saved keeps
+        its name: the KB facts that point at it (:mod:`perception.agent`) stay
+        true, and an undo can go back to it."""
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
         paths = {}
-        for i, (label, model) in enumerate(self.models.items()):
-            paths[label] = directory / f"category_{i:04d}.npz"
-            np.savez(paths[label], views=self.views[label], **model.state())
+        for label, model in self.models.items():
+            state = {"views": np.array(self.views[label]), **model.state()}
+            paths[label] = directory / blob_name(label, state)
+            np.savez(paths[label], **state)
         header = {
             "vocab_size": self.vocab_size,
             "seed": self.seed,
@@ -151,7 +158,9 @@ class LocalHDP:
         return paths
 
     @classmethod
-    def load(cls, directory: str | Path) -> LocalHDP:
+    def load(cls, directory: str | Path, blobs: dict[str, str] | None = None) -> LocalHDP:
+        """The learner saved in ``directory``; with ``blobs`` (label → blob file name
+        in ``directory``), those categories' models instead of the header's."""
         directory = Path(directory)
         header = json.loads((directory / "local_hdp.json").read_text())
         learner = cls(
@@ -160,11 +169,24 @@ class LocalHDP:
             header["seed"],
             header.get("corpus_average", False),
         )
-        for label, name in header["categories"].items():
+        for label, name in (header["categories"] if blobs is None else blobs).items():
             with np.load(directory / name) as blob:
                 learner._model(label).load_state(dict(blob))
                 learner.views[label] = int(blob["views"])
         return learner
+
+
+def saved_categories(directory: str | Path) -> dict[str, str]:
+    """Label → blob file name of the learner saved in ``directory``, in teaching order."""
+    return json.loads((Path(directory) / "local_hdp.json").read_text())["categories"]
+
+
+def blob_name(label: str, state: dict[str, np.ndarray]) -> str:
+    """``category_<digest>.npz``: a SHA-256 digest of the label and the model's arrays."""
+    digest = hashlib.sha256(label.encode())
+    for key in sorted(state):
+        digest.update(key.encode() + np.ascontiguousarray(state[key]).tobytes())
+    return f"category_{digest.hexdigest()[:20]}.npz"
 
 
 def known_categories(learner: LocalHDP) -> list[dict]:

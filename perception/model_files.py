@@ -5,13 +5,15 @@
   which callers answer with how to teach a model.
 * Writing: :func:`replaced` writes a model into a fresh folder beside its directory
   and swaps it in whole, so a failed save leaves the old model;
-  :func:`check_target` refuses a directory that holds anything else;
+  :func:`keep` carries a file of the old model over; :func:`check_target`
+  refuses a directory that holds anything else;
   :func:`updating` lets two teachers of one model take turns.
 """
 
 from __future__ import annotations
 
 import fcntl
+import os
 import shutil
 import tempfile
 import zipfile
@@ -67,6 +69,18 @@ def replaced(directory: str | Path) -> Iterator[Path]:
             staging.rename(directory)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
+
+
+def keep(blob: Path, staging: Path) -> None:
+    """Carry ``blob`` of the model being replaced into ``staging`` (a hard link, or a
+    copy where the file system has none), unless it is gone or already there."""
+    target = staging / blob.name
+    if not blob.is_file() or target.exists():
+        return
+    try:
+        os.link(blob, target)
+    except OSError:
+        shutil.copy2(blob, target)
 
 
 @contextmanager

@@ -9,7 +9,8 @@ the same command is the correction after a wrong answer (§4.3.5: the
 category's model is updated with the view). ``ask CLOUD…`` names each cloud's
 category with the per-word bound of every category and records
 ``(object, like_category, label)`` in the KB. ``forget LABEL`` drops a category
-taught by mistake (:meth:`perception.agent.PerceptionAgent.forget_saved`);
+taught by mistake (:meth:`perception.agent.PerceptionAgent.forget_saved`) and
+names the ``seewhy kb undo`` that brings it back (:mod:`perception.undo`);
 ``categories`` lists what a model knows.
 """
 
@@ -32,6 +33,7 @@ from perception.features import read_view
 from perception.io import Cloud
 from perception.local_hdp import known_categories
 from perception.render import render_segmentations, word_leaning
+from perception.undo import forgotten
 from perception.word_evidence import WordEvidence
 from ui.cli_kb import Actor, require_directory, require_folder, user_errors
 from ui.cli_learn import KbUrl
@@ -199,8 +201,11 @@ def forget(
                 views = PerceptionAgent.forget_saved(model, label, store, actor)
             except KeyError as exc:
                 raise typer.BadParameter(exc.args[0], param_hint="LABEL") from None
+            txid = forgotten(store, model).get(label)
     left = ", ".join(PerceptionAgent.load(model).learner.views) or "no category"
     out.print(f"forgot {label} ({_views(views)}); the model in {model} knows {left}")
+    if txid is not None:
+        out.print(f"`seewhy kb undo {txid}` brings {label} back", highlight=False)
 
 
 def categories(

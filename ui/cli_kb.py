@@ -352,7 +352,12 @@ def undo(
     actor: Actor = None,
     note: Note = None,
 ) -> None:
-    """Undo a transaction by applying its inverse (itself a new, undoable transaction)."""
+    """Undo a transaction by applying its inverse (itself a new, undoable transaction).
+
+    A perception model whose categories the transaction taught or forgot follows
+    the KB: a forgotten category comes back, a taught one goes back to what it was."""
+    from perception.undo import undo as undo_with_models  # numpy & co. only when undoing
+
     with user_errors(), open_kb(kb) as store:
-        new = store.undo(txid, actor=actor, note=note)
+        new = undo_with_models(store, txid, actor=actor, note=note)
         out.print(f"undid transaction {txid} (revision {new})")

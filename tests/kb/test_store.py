@@ -202,6 +202,20 @@ def test_facts_are_recorded_with_provenance(kb):
     assert fact["provenance"] == "perception"
 
 
+def test_facts_with_retracted_ones_say_which_transactions_made_and_retracted_them(kb):
+    first = kb.add_fact("obj1", "has_part", "handle")
+    kb.add_fact("obj1", "like", "mug")
+    (handle,) = kb.facts(predicate="has_part")
+    gone = kb.retract_fact(handle["id"])
+    assert kb.facts(predicate="has_part") == []
+    (row,) = kb.facts(predicate="has_part", retracted=True)
+    assert (row["object"], row["created_tx"], row["retracted_tx"]) == ("handle", first, gone)
+    back = kb.undo(gone)
+    rows = kb.facts("obj1", predicate="has_part", retracted=True)
+    assert [(r["created_tx"], r["retracted_tx"]) for r in rows] == [(first, gone), (back, None)]
+    assert [f["object"] for f in kb.facts("obj1")] == ["mug", "handle"]
+
+
 def test_transaction_groups_operations(kb):
     with kb.transaction(actor="bob", note="batch") as tx:
         tx.add_argument("f", "a")

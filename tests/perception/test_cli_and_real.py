@@ -204,7 +204,8 @@ def test_perceive_teach_again_rewrites_only_the_changed_facts(tmp_path, good_dir
         retracted = [e for e in kb.history() if e.op == "retract_fact"]
     assert live["category:bottle", "taught_views"][1] == "2"
     assert live["category:bowl", "taught_views"][1] == "1"
-    assert len(retracted) == 1  # bottle's old view count; its blob path did not change
+    # bottle's old view count and old blob (named after its state); bowl's stay
+    assert sorted(e.before["subject"] for e in retracted) == ["category:bottle"] * 2
     left = sorted(p.name for p in tmp_path.iterdir())
     assert left == [".model.lock", "kb.db", "model"]  # nothing staged left beside the lock
     assert PerceptionAgent.load(tmp_path / "model").learner.views == {"bottle": 2, "bowl": 1}
@@ -232,6 +233,8 @@ def test_perceive_forget_drops_one_category_and_only_its_own_facts(tmp_path, goo
     # ``other`` saved last: category:bwol's facts are now other's, and stay
     asked = PerceptionAgent.load(mine).answer(read_cloud(good_dir / "vase.pcd").points)
     common = ["--model", str(mine), "--kb", kb_url, "--actor", "dr-typo"]
+    with KnowledgeBase(kb_url) as kb:
+        count = len(kb.transactions())
     res = runner.invoke(app, ["perceive", "forget", "bwol", *common])
     text = " ".join(res.output.split())
     assert res.exit_code == 0 and "forgot bwol (1 view); the model in" in text, text
@@ -246,11 +249,13 @@ def test_perceive_forget_drops_one_category_and_only_its_own_facts(tmp_path, goo
             "category:bowl",
             "category:vase",
         }
-        assert kb.transactions()[-1].actor == "dr-typo"
-    res = runner.invoke(app, ["perceive", "forget", "bwol", "--model", str(other), "--kb", kb_url])
+        # no fact changed: bwol's are other's, and bowl's and vase's blobs keep their names
+        assert len(kb.transactions()) == count
+    res = runner.invoke(app, ["perceive", "forget", "bwol", *common[:1], str(other), *common[2:]])
     assert res.exit_code == 0 and "knows no category" in " ".join(res.output.split())
     with KnowledgeBase(kb_url) as kb:
         assert not [f for f in kb.facts() if f["subject"] == "category:bwol"]
+        assert kb.transactions()[-1].actor == "dr-typo"
     res = runner.invoke(app, ["perceive", "categories", "--model", str(mine), "--json"])
     assert [(r["category"], r["taught_views"]) for r in json.loads(res.stdout)] == [
         ("bowl", 1),
@@ -269,6 +274,42 @@ def test_perceive_forget_drops_one_category_and_only_its_own_facts(tmp_path, goo
     assert not (tmp_path / ".none.lock").exists() and not (tmp_path / "nokb.db").exists()
     res = runner.invoke(app, ["perceive", "categories", "--model", str(tmp_path / "none")])
     assert res.exit_code == 2 and "no perception model in" in res.output
+
+
+def test_kb_undo_of_a_forget_brings_the_category_back(tmp_path, good_dir):
+    kb_url = f"sqlite:///{tmp_path / 'kb.db'}"
+    common = ["--model", str(tmp_path / "model"), "--kb", kb_url]
+    for label in ("bowl", "plate"):
+        cloud = str(good_dir / f"{label}.pcd")
+        res = runner.invoke(
+            app, ["perceive", "teach", label, cloud, *common, "--dictionary-size", "20"]
+        )
+        assert res.exit_code == 0, res.output
+    asked = PerceptionAgent.load(tmp_path / "model").answer(
+        read_cloud(good_dir / "vase.pcd").points
+    )
+    res = runner.invoke(app, ["perceive", "forget", "plate", *common])
+    with KnowledgeBase(kb_url) as kb:
+        forgot = kb.transactions()[-1].txid
+    assert res.exit_code == 0 and f"`seewhy kb undo {forgot}` brings plate back" in res.output
+    res = runner.invoke(app, ["kb", "undo", str(forgot), "--kb", kb_url, "--actor", "alice"])
+    assert res.exit_code == 0 and f"undid transaction {forgot}" in res.output, res.output
+    res = runner.invoke(
+        app, ["perceive", "categories", "--model", str(tmp_path / "model"), "--json"]
+    )
+    assert [(r["category"], r["taught_views"]) for r in json.loads(res.stdout)] == [
+        ("bowl", 1),
+        ("plate", 1),
+    ]
+    again = PerceptionAgent.load(tmp_path / "model").answer(
+        read_cloud(good_dir / "vase.pcd").points
+    )
+    assert again.scores == asked.scores
+    for blob in (tmp_path / "model").glob("category_*.npz"):
+        blob.unlink()
+    res = runner.invoke(app, ["kb", "undo", str(forgot + 1), "--kb", kb_url])
+    text = " ".join(res.output.split())
+    assert res.exit_code == 2 and "but its model" in text and "is gone" in text, text
 
 
 def test_perceive_ask_with_one_category_has_nothing_to_draw(tmp_path, good_dir):

@@ -165,6 +165,17 @@ def test_forget_drops_a_category_under_the_experts_name(
     assert PerceptionAgent.load(model).learner.views == {"bowl": 1, "plate": 1}
     subjects = {f["subject"] for f in app_kb.facts()}
     assert "category:bwol" not in subjects and {"category:bowl", "category:plate"} <= subjects
+    forgot = app_kb.transactions()[-1]
+    assert forgot.actor == "dr-typo"
+    # forgotten by mistake after all: brought back, as it was
+    assert at.selectbox(key="cat_back").options == ["bwol"]
+    at.selectbox(key="cat_back").set_value("bwol").run()
+    at.button(key="cat_back_button").click().run()
+    assert not at.exception and not at.error, texts(at.error)
+    assert texts(at.success) == f"Brought bwol back: transaction {forgot.txid} undone."
+    assert list(at.dataframe[0].value["category"]) == ["bowl", "plate", "bwol"]
+    assert PerceptionAgent.load(model).learner.views == {"bowl": 1, "plate": 1, "bwol": 1}
+    assert "cat_back" not in [box.key for box in at.selectbox]  # nothing left to bring back
     assert app_kb.transactions()[-1].actor == "dr-typo"
 
 

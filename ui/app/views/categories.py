@@ -14,7 +14,8 @@ correction of §4.3.5; *Teach several* does the same with several uploaded
 views at once, as ``seewhy perceive teach LABEL CLOUD…``. The first teach of a
 new directory builds its dictionary from synthetic views
 (:func:`perception.agent.synthetic_dictionary`), as the CLI does. *Forget* drops a
-category taught by mistake, as ``seewhy perceive forget``.
+category taught by mistake, as ``seewhy perceive forget``; *Bring back* undoes
+a forget, as ``seewhy kb undo`` does (:mod:`perception.undo`).
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from perception.local_hdp import known_categories
 from perception.model_files import ModelFormatError
 from perception.recorded import explain_recorded, local_hdp_answers
 from perception.render import word_leaning
+from perception.undo import forgotten, undo
 from ui.app import session
 from ui.app.clouds import SUFFIXES, Cloud, cloud_inputs, png, read_chosen, read_upload
 
@@ -159,18 +161,37 @@ def forget(where: Path, label: str) -> None:
         return
     session.flash(
         f"Forgot {label} ({views} view(s) taught). The answers recorded for objects stay "
-        "in the KB (Facts page)."
+        "in the KB (Facts page); *Bring back* below undoes this."
     )
     st.rerun()
 
 
+def bring_back(where: Path, label: str, txid: int) -> None:
+    """Undo transaction ``txid``, which dropped ``label``, under the expert's name
+    (:func:`perception.undo.undo`), and rerun; a refusal is shown and nothing changes."""
+    try:
+        undo(session.kb(), txid, actor=session.actor(), note=f"bring back {label}",
+             source="expert")  # fmt: skip
+    except (FileNotFoundError, ModelFormatError, KBError, OSError) as exc:
+        st.error(f"Not brought back: {exc}", icon=":material/block:")
+        return
+    session.flash(f"Brought {label} back: transaction {txid} undone.")
+    st.rerun()
+
+
 def forget_section(where: Path, agent: PerceptionAgent) -> None:
-    """A category taught by mistake (a typo, a wrong name), dropped on request."""
+    """A category taught by mistake (a typo, a wrong name), dropped on request; and
+    one forgotten by mistake, brought back."""
     with st.expander("Forget a category taught by mistake"):
         st.caption("The other categories answer exactly as before: each has its own model.")
         label = st.selectbox("Category", list(agent.learner.views), index=None, key="cat_forget")
         if st.button("Forget", key="cat_forget_button", disabled=label is None):
             forget(where, label)
+        dropped = forgotten(session.kb(), where)
+        if dropped:
+            back = st.selectbox("Forgotten category", list(dropped), index=None, key="cat_back")
+            if st.button("Bring back", key="cat_back_button", disabled=back is None):
+                bring_back(where, back, dropped[back])
 
 
 def asked_before() -> None:

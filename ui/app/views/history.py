@@ -7,6 +7,7 @@ import json
 import streamlit as st
 
 from kb.store import Change
+from perception.undo import undo
 from ui.app import session
 
 LIMIT = 500
@@ -64,7 +65,7 @@ def render() -> None:
         submitted = st.form_submit_button("Undo")
     if submitted:
         with session.refusals():
-            new = kb.undo(txid, actor=session.actor(), note=note or None, source="expert")
+            new = undo(kb, txid, actor=session.actor(), note=note or None, source="expert")
             session.flash(f"Transaction {txid} undone by transaction {new}.")
             st.rerun()
 

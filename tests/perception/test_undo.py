@@ -1,0 +1,144 @@
+"""``kb undo`` of a Local-HDP teach or forget: the model directory follows the KB."""
+
+from pathlib import Path
+
+import pytest
+
+from kb.store import KnowledgeBase
+from perception.agent import MODEL_FACTS, PerceptionAgent
+from perception.bow import build_dictionary
+from perception.features import view_spin_images
+from perception.synthetic import generate_dataset
+from perception.undo import forgotten, undo
+
+
+@pytest.fixture(scope="module")
+def views():
+    return generate_dataset(["mug", "bottle", "plate"], per_category=2, views=2, seed=11)
+
+
+@pytest.fixture(scope="module")
+def dictionary(views):
+    return build_dictionary([view_spin_images(v.points) for v in views], 30, seed=0)
+
+
+@pytest.fixture
+def kb(tmp_path):
+    with KnowledgeBase(f"sqlite:///{tmp_path / 'kb.db'}") as store:
+        yield store
+
+
+def of(views, category):
+    return [(v.points, None) for v in views if v.category == category]
+
+
+def teach(where, views, category, kb, dictionary, n=None):
+    chosen = of(views, category)[:n]
+    PerceptionAgent.teach_saved(where, category, chosen, kb, lambda: dictionary)
+    return kb.transactions()[-1].txid
+
+
+def facts_of(kb, where: Path) -> dict[str, dict]:
+    """The live model facts of ``where``'s categories: label → {predicate: fact}."""
+    blobs = {f["subject"]: f for f in kb.facts(predicate=MODEL_FACTS[0])
+             if Path(f["object"]).parent == where.resolve()}  # fmt: skip
+    rows: dict[str, dict] = {}
+    for f in kb.facts():
+        if f["subject"] in blobs and f["predicate"] in MODEL_FACTS:
+            rows.setdefault(f["subject"].removeprefix("category:"), {})[f["predicate"]] = f
+    return rows
+
+
+def agrees(kb, where: Path) -> dict[str, int]:
+    """Check that the KB's facts describe the saved model; returns label → views."""
+    learner = PerceptionAgent.load(where).learner
+    rows = facts_of(kb, where)
+    assert set(rows) == set(learner.views)
+    for label, row in rows.items():
+        assert (Path(row["local_hdp_model"]["object"])).is_file()
+        assert row["taught_views"]["object"] == str(learner.views[label])
+    return dict(learner.views)
+
+
+def test_undoing_a_forget_brings_the_category_back_as_it_answered(tmp_path, views, kb, dictionary):
+    where = tmp_path / "model"
+    for category in ("mug", "bottle", "plate"):
+        teach(where, views, category, kb, dictionary)
+    probe = views[-1].points
+    before = PerceptionAgent.load(where).answer(probe).scores
+    mug_facts = facts_of(kb, where)["mug"]
+    PerceptionAgent.forget_saved(where, "bottle", kb, "dr-typo")
+    forgot = kb.transactions()[-1].txid
+    assert agrees(kb, where) == {"mug": 4, "plate": 4}
+    # blobs are named after their state: forgetting bottle leaves mug's facts alone
+    assert facts_of(kb, where)["mug"] == mug_facts
+
+    assert forgotten(kb, where) == {"bottle": forgot}
+
+    redo = undo(kb, forgot, actor="alice", note="bottle was right")
+    assert agrees(kb, where) == {"mug": 4, "plate": 4, "bottle": 4}
+    assert forgotten(kb, where) == {}
+    assert PerceptionAgent.load(where).answer(probe).scores == before
+    assert kb.transactions()[-1].actor == "alice"
+
+    undo(kb, redo)  # the undo is itself undoable: bottle is forgotten again
+    assert agrees(kb, where) == {"mug": 4, "plate": 4}
+
+
+def test_undoing_a_teach_takes_the_category_back_to_its_views(tmp_path, views, kb, dictionary):
+    where = tmp_path / "model"
+    teach(where, views, "mug", kb, dictionary, n=2)
+    first = teach(where, views, "plate", kb, dictionary)
+    probe = views[0].points
+    before = PerceptionAgent.load(where).answer(probe).scores
+    more = teach(where, views, "mug", kb, dictionary, n=1)
+    assert agrees(kb, where) == {"mug": 3, "plate": 4}
+    assert PerceptionAgent.load(where).answer(probe).scores != before
+
+    undo(kb, more)
+    assert agrees(kb, where) == {"mug": 2, "plate": 4}
+    assert PerceptionAgent.load(where).answer(probe).scores == before
+    undo(kb, first)  # plate's first teach: the category goes
+    assert agrees(kb, where) == {"mug": 2}
+
+
+def test_an_undo_whose_model_is_gone_is_refused_and_changes_nothing(
+    tmp_path, views, kb, dictionary
+):
+    where = tmp_path / "model"
+    teach(where, views, "mug", kb, dictionary)
+    teach(where, views, "plate", kb, dictionary)
+    PerceptionAgent.forget_saved(where, "mug", kb)
+    forgot = kb.transactions()[-1].txid
+    blob = Path(kb.facts(predicate=MODEL_FACTS[0], retracted=True)[0]["object"])
+    assert blob.is_file()  # kept while the KB names it
+    blob.unlink()
+    count, files = len(kb.transactions()), sorted(p.name for p in where.iterdir())
+    with pytest.raises(FileNotFoundError, match=f"brings back category 'mug' of .*{blob.name}"):
+        undo(kb, forgot)
+    assert len(kb.transactions()) == count and sorted(p.name for p in where.iterdir()) == files
+    assert agrees(kb, where) == {"plate": 4}
+
+
+def test_a_save_keeps_the_blobs_the_kb_names_only(tmp_path, views, kb, dictionary):
+    where, bare = tmp_path / "model", tmp_path / "bare"
+    teach(where, views, "mug", kb, dictionary, n=1)
+    teach(where, views, "mug", kb, dictionary, n=1)
+    named = {Path(f["object"]).name for f in kb.facts(predicate=MODEL_FACTS[0], retracted=True)}
+    blobs = {p.name for p in where.glob("category_*.npz")}
+    assert len(named) == 2 and blobs == named
+    agent = PerceptionAgent.load(where)
+    agent.save(bare)
+    agent.teach(views[0].points, "mug")
+    agent.save(bare)  # no KB names the earlier state, so it is not kept
+    assert len(list(bare.glob("category_*.npz"))) == 1
+
+
+def test_an_undo_that_touches_no_model_leaves_it_alone(tmp_path, views, kb, dictionary):
+    where = tmp_path / "model"
+    teach(where, views, "mug", kb, dictionary)
+    files = {p.name: p.stat().st_mtime_ns for p in where.iterdir()}
+    txid = kb.add_fact("object:1", "like_category", "mug")
+    undo(kb, txid)
+    assert not kb.facts(subject="object:1")
+    assert {p.name: p.stat().st_mtime_ns for p in where.iterdir()} == files
