@@ -21,6 +21,7 @@ that the ``expert`` arguments and attacks there take part in each prediction
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, ClassVar, Self
 
@@ -101,8 +102,16 @@ class Persistent:
     def set_expert(self, expert: ExpertKnowledge) -> None:
         raise NotImplementedError  # pragma: no cover
 
-    def save(self, kb: KnowledgeBase, name: str, actor: str | None = None) -> int:
-        """Write the learner to framework ``name``; returns the transaction id."""
+    def save(
+        self,
+        kb: KnowledgeBase,
+        name: str,
+        actor: str | None = None,
+        also: Callable[[Any], None] | None = None,
+    ) -> int:
+        """Write the learner to framework ``name``; returns the transaction id.
+        ``also(tx)`` writes more in the same transaction (what a model saved
+        beside the learner records, so that one undo takes both back)."""
         rec = self.records()
         meta = argument(META, META, label=self.kind, conclusion=json.dumps(rec.params))
         want_args = {a.name: a for a in [meta, *rec.arguments]}
@@ -144,6 +153,8 @@ class Persistent:
                 tx.add_relation(
                     name, r.kind, r.src, r.dst, weight=r.weight, provenance=r.provenance
                 )
+            if also is not None:
+                also(tx)
             return tx.txid
 
     @classmethod

@@ -36,6 +36,7 @@ from perception.features import (
     view_spin_images,
 )
 from perception.local_hdp import LocalHDP
+from perception.model_facts import fact_changes, named_blobs
 from perception.model_files import reading_model
 from perception.word_evidence import WordEvidence, weigh
 
@@ -195,49 +196,25 @@ class PerceptionAgent:
         (:class:`FileExistsError`), so that nothing else is ever replaced."""
         directory = Path(directory).resolve()
         self.check_target(directory)
-        named = named_blobs(kb, directory) if kb is not None else []
-        with model_files.replaced(directory) as staging:
+        named = named_blobs(kb, directory, MODEL_FACTS[0]) if kb is not None else []
+        with model_files.replaced(directory, keep=named) as staging:
             names = self.learner.save(staging)
             np.save(staging / "dictionary.npy", self.dictionary.words)
             (staging / "descriptor.json").write_text(json.dumps(asdict(self.config)))
-            for blob in named:
-                model_files.keep(blob, staging)
-        if kb is not None:
-            blobs = {label: directory / path.name for label, path in names.items()}
-            self._record(kb, directory, blobs, actor)
-
-    def _record(self, kb, directory: Path, blobs: dict[str, Path], actor: str | None) -> None:
+        if kb is None:
+            return
         current = {
             (f"category:{label}", predicate): value
-            for label, path in blobs.items()
+            for label, path in names.items()
             for predicate, value in zip(
-                MODEL_FACTS, (str(path), str(self.learner.views[label])), strict=True
+                MODEL_FACTS, (str(directory / path.name), str(self.learner.views[label])),
+                strict=True,
             )
-        }
-        live = {(f["subject"], f["predicate"]): f for f in kb.facts()}
-        changed = {key: value for key, value in current.items()
-                   if key not in live or live[key]["object"] != value}  # fmt: skip
-        gone = self._forgotten(live, directory, current)
-        if not changed and not gone:
-            return
-        with kb.transaction(actor, source="perception", note="perception model saved") as tx:
-            for fact_id in gone:
-                tx.retract_fact(fact_id)
-            for (subject, predicate), value in changed.items():
-                if (subject, predicate) in live:
-                    tx.retract_fact(live[subject, predicate]["id"])
-                tx.add_fact(subject, predicate, value)
-
-    @staticmethod
-    def _forgotten(live: dict, directory: Path, current: dict) -> list[int]:
-        """The ids of the live ``MODEL_FACTS`` facts of a category whose blob was in
-        ``directory`` but that the model no longer has (:meth:`forget_saved`); another
-        model's facts about the same category are left alone."""
-        blob_fact = MODEL_FACTS[0]
-        ours = {subject for (subject, predicate), f in live.items()
-                if predicate == blob_fact and Path(f["object"]).parent == directory}  # fmt: skip
-        return [f["id"] for key, f in live.items()
-                if key[0] in ours and key[1] in MODEL_FACTS and key not in current]  # fmt: skip
+        }  # fmt: skip
+        changes = fact_changes(kb, directory, current, MODEL_FACTS)
+        if changes:
+            with kb.transaction(actor, source="perception", note="perception model saved") as tx:
+                changes.write(tx)
 
     @classmethod
     def teach_saved(
@@ -306,11 +283,3 @@ class PerceptionAgent:
             config = DescriptorConfig(**json.loads((directory / "descriptor.json").read_text()))
             dictionary = Dictionary(np.load(directory / "dictionary.npy"))
             return cls(dictionary, LocalHDP.load(directory, blobs), config)
-
-
-def named_blobs(kb, directory: Path) -> list[Path]:
-    """The blobs in ``directory`` that a ``local_hdp_model`` fact of ``kb``, live or
-    retracted, points at."""
-    facts = kb.facts(predicate=MODEL_FACTS[0], retracted=True)
-    paths = dict.fromkeys(Path(f["object"]) for f in facts)
-    return [path for path in paths if path.parent == directory]

@@ -25,7 +25,6 @@ averaging step), so each peer runs in its better form.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import zlib
 from dataclasses import asdict, dataclass, field
@@ -35,6 +34,7 @@ import numpy as np
 
 from perception.features import Features
 from perception.hdp import Documents, OnlineHDP, doc_e_step, to_doc
+from perception.model_files import blob_name
 
 
 @dataclass(frozen=True)
@@ -136,7 +136,8 @@ class LocalHDP:
     def save(self, directory: str | Path) -> dict[str, Path]:
         """Write ``local_hdp.json`` and one blob per category; returns label → blob.
 
-        A blob is named after what it holds (:func:`blob_name`), so a category
+        A blob is named after what it holds
+        (:func:`perception.model_files.blob_name`), so a category
         whose model did not change keeps its file, and a state once saved keeps
         its name: the KB facts that point at it (:mod:`perception.agent`) stay
         true, and an undo can go back to it."""
@@ -145,7 +146,7 @@ class LocalHDP:
         paths = {}
         for label, model in self.models.items():
             state = {"views": np.array(self.views[label]), **model.state()}
-            paths[label] = directory / blob_name(label, state)
+            paths[label] = directory / blob_name("category", state, label)
             np.savez(paths[label], **state)
         header = {
             "vocab_size": self.vocab_size,
@@ -179,14 +180,6 @@ class LocalHDP:
 def saved_categories(directory: str | Path) -> dict[str, str]:
     """Label → blob file name of the learner saved in ``directory``, in teaching order."""
     return json.loads((Path(directory) / "local_hdp.json").read_text())["categories"]
-
-
-def blob_name(label: str, state: dict[str, np.ndarray]) -> str:
-    """``category_<digest>.npz``: a SHA-256 digest of the label and the model's arrays."""
-    digest = hashlib.sha256(label.encode())
-    for key in sorted(state):
-        digest.update(key.encode() + np.ascontiguousarray(state[key]).tobytes())
-    return f"category_{digest.hexdigest()[:20]}.npz"
 
 
 def known_categories(learner: LocalHDP) -> list[dict]:

@@ -4,22 +4,25 @@
   directory, not a traceback. A missing file stays a :class:`FileNotFoundError`,
   which callers answer with how to teach a model.
 * Writing: :func:`replaced` writes a model into a fresh folder beside its directory
-  and swaps it in whole, so a failed save leaves the old model;
-  :func:`keep` carries a file of the old model over; :func:`check_target`
-  refuses a directory that holds anything else;
+  and swaps it in whole, so a failed save leaves the old model, carrying over
+  the old blobs asked for; :func:`blob_name` names a blob after what it holds;
+  :func:`check_target` refuses a directory that holds anything else;
   :func:`updating` lets two teachers of one model take turns.
 """
 
 from __future__ import annotations
 
 import fcntl
+import hashlib
 import os
 import shutil
 import tempfile
 import zipfile
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+
+import numpy as np
 
 
 class ModelFormatError(ValueError):
@@ -51,15 +54,19 @@ def check_target(directory: str | Path, saved: bool, kind: str) -> None:
 
 
 @contextmanager
-def replaced(directory: str | Path) -> Iterator[Path]:
+def replaced(directory: str | Path, keep: Iterable[Path] = ()) -> Iterator[Path]:
     """A fresh folder beside ``directory`` to write a model into; when the block ends
-    without an error it replaces ``directory`` whole (which may not exist yet).
+    without an error it replaces ``directory`` whole (which may not exist yet),
+    with the files ``keep`` of the old model carried over (hard links, or copies
+    where the file system has none) unless the block wrote them or they are gone.
     On an error the folder is removed and ``directory`` is left as it was."""
     directory = Path(directory).resolve()
     directory.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f"{directory.name}.saving-", dir=directory.parent))
     try:
         yield staging
+        for old in keep:
+            _carry(old, staging / old.name)
         if directory.exists():
             retired = staging.with_name(staging.name.replace(".saving-", ".replaced-"))
             directory.rename(retired)
@@ -71,16 +78,22 @@ def replaced(directory: str | Path) -> Iterator[Path]:
         shutil.rmtree(staging, ignore_errors=True)
 
 
-def keep(blob: Path, staging: Path) -> None:
-    """Carry ``blob`` of the model being replaced into ``staging`` (a hard link, or a
-    copy where the file system has none), unless it is gone or already there."""
-    target = staging / blob.name
-    if not blob.is_file() or target.exists():
+def _carry(old: Path, target: Path) -> None:
+    if not old.is_file() or target.exists():
         return
     try:
-        os.link(blob, target)
+        os.link(old, target)
     except OSError:
-        shutil.copy2(blob, target)
+        shutil.copy2(old, target)
+
+
+def blob_name(kind: str, state: dict[str, np.ndarray], label: str = "") -> str:
+    """``<kind>_<digest>.npz``: a SHA-256 digest of ``label`` and the arrays of
+    ``state``, so that a blob's name changes exactly when what it holds does."""
+    digest = hashlib.sha256(label.encode())
+    for key in sorted(state):
+        digest.update(key.encode() + np.ascontiguousarray(state[key]).tobytes())
+    return f"{kind}_{digest.hexdigest()[:20]}.npz"
 
 
 @contextmanager

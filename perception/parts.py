@@ -123,7 +123,7 @@ from perception.good import pinpoint_descriptors
 from perception.hdp import Documents, OnlineHDP, doc_e_step
 from perception.keypoints import length_unit, surface_normals, voxel_keypoints
 from perception.local_hdp import HDPConfig
-from perception.model_files import reading_model
+from perception.model_files import ModelFormatError, blob_name, reading_model
 from perception.spin_image import local_to_global_spin_images, spin_images
 from perception.synthetic import View
 
@@ -381,12 +381,19 @@ class PartSegmenter:
             out += np.asarray(share)[None, :]
         return out
 
-    def save(self, directory: str | Path) -> None:
-        """Write ``parts.json`` (configs, labels, document counts) and ``parts_<i>.npz``."""
+    def save(self, directory: str | Path) -> dict[tuple[str, str], Path]:
+        """Write ``parts.json`` (configs, labels, document counts, blob names) and one
+        blob per label, named after what it holds
+        (:func:`perception.model_files.blob_name`, as Local-HDP's); returns label → blob."""
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
-        for i, model in enumerate(self.models.values()):
-            np.savez(directory / f"parts_{i:04d}.npz", **model.state())
+        paths = {}
+        for (category, part), model in self.models.items():
+            documents = np.array(self.documents[category, part])
+            state = {"category": np.array(category), "part": np.array(part),
+                     "documents": documents, **model.state()}  # fmt: skip
+            paths[category, part] = directory / blob_name("parts", state)
+            np.savez(paths[category, part], **state)
         header = {
             "config": asdict(self.config),
             "hdp": asdict(self.hdp),
@@ -395,12 +402,15 @@ class PartSegmenter:
             "passes": self.passes,
             "corpus_average": self.corpus_average,
             "score": self.score,
-            "labels": [[*lab, self.documents[lab]] for lab in self.models],
+            "labels": [[*lab, self.documents[lab], paths[lab].name] for lab in self.models],
         }
         (directory / "parts.json").write_text(json.dumps(header, indent=1))
+        return paths
 
     @classmethod
-    def load(cls, directory: str | Path) -> PartSegmenter:
+    def load(cls, directory: str | Path, blobs: list[str] | None = None) -> PartSegmenter:
+        """The segmenter saved in ``directory``; with ``blobs`` (file names there), the
+        labels those blobs hold instead of the ones it was saved with."""
         directory = Path(directory)
         if not (directory / "parts.json").is_file():
             raise FileNotFoundError(f"{directory} holds no saved part segmenter (no parts.json)")
@@ -415,11 +425,20 @@ class PartSegmenter:
                 header.get("corpus_average", False),
                 header.get("score", "bound"),
             )
-            for i, (category, part, documents) in enumerate(header["labels"]):
-                with np.load(directory / f"parts_{i:04d}.npz") as blob:
-                    out._model((category, part)).load_state(dict(blob))
-                out.documents[(category, part)] = documents
+            if blobs is None and any(len(row) < 4 for row in header["labels"]):
+                raise ModelFormatError(directory, "saved by an earlier seewhy; train it again")
+            for name in [row[3] for row in header["labels"]] if blobs is None else blobs:
+                with np.load(directory / name) as blob:
+                    label = (str(blob["category"]), str(blob["part"]))
+                    out._model(label).load_state(dict(blob))
+                    out.documents[label] = int(blob["documents"])
             return out
+
+    @staticmethod
+    def saved_labels(directory: str | Path) -> list[tuple[str, str]]:
+        """The (category, part) labels of the segmenter saved in ``directory``, in order."""
+        header = json.loads((Path(directory) / "parts.json").read_text())
+        return [(category, part) for category, part, *_ in header["labels"]]
 
     def segment(
         self,

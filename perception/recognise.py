@@ -38,6 +38,7 @@ from learners.aabl import AABL
 from learners.base import items_of
 from learners.explain import PredictionExplanation, explain_prediction
 from perception import model_files
+from perception.model_facts import fact_changes, named_blobs
 from perception.parts import PartConfig, PartSegmenter, Segmentation, propagate
 from perception.sdtbp import belief_propagation, knn_graph
 from perception.synthetic import View
@@ -48,6 +49,13 @@ RECOGNISED = "recognised_as"
 """Predicate of a recognition's answer (``o recognised_as mug``)."""
 LOOKS_LIKE = "looks_like"
 """Predicate of the object-level look AABL was given (``o looks_like mug``)."""
+PART_MODEL = "part_model"
+"""Predicate of a (category, part) label's segmenter blob (``part:mug/handle``)."""
+
+
+def part_subject(category: str, part: str) -> str:
+    """The KB subject of a (category, part) label's facts: ``part:mug/handle``."""
+    return f"part:{category}/{part}"
 
 
 def cleanup(points: np.ndarray, seg: Segmentation, k: int = 8, weight: float = 2.0) -> Segmentation:
@@ -409,11 +417,19 @@ class Recogniser:
         """Segmenter blobs into ``directory`` (replaced whole,
         :func:`perception.model_files.replaced`; a directory holding anything but a
         saved segmenter is refused); AABL into ``kb`` framework ``see:aabl``, logged
-        under ``actor``."""
+        under ``actor``, with one ``part_model`` fact per (category, part) label
+        naming its blob in the same transaction (:mod:`perception.model_facts`), so
+        that ``kb undo`` takes both back (:mod:`perception.undo`). The blobs the
+        KB's facts name are kept in ``directory``."""
+        directory = Path(directory).resolve()
         self.check_target(directory)
-        with model_files.replaced(directory) as staging:
-            self.segmenter.save(staging)
-        self.learner.save(kb, FRAMEWORK, actor)
+        named = named_blobs(kb, directory, PART_MODEL)
+        with model_files.replaced(directory, keep=named) as staging:
+            blobs = self.segmenter.save(staging)
+        current = {(part_subject(*label), PART_MODEL): str(directory / path.name)
+                   for label, path in blobs.items()}  # fmt: skip
+        changes = fact_changes(kb, directory, current, (PART_MODEL,))
+        self.learner.save(kb, FRAMEWORK, actor, also=lambda tx: changes.write(tx, FRAMEWORK))
 
     def known(self) -> dict[str, list[str]]:
         """The categories taught, in teaching order, each with its parts."""

@@ -336,6 +336,8 @@ def test_see_teach_learns_labelled_files_category_by_category(tmp_path) -> None:
     res = runner.invoke(app, ["see-teach", *map(str, mugs), "--model", str(model), "--kb", kb])
     assert res.exit_code == 0, res.output
     assert "taught mug from 2 clouds" in res.output and "mug (body, handle)" in res.output
+    held_out = syn / "bottle" / "002_00.pcd"
+    mug_only = _recognised_scores(model, kb, held_out)
     bottles = []
     for i in range(2):
         c = read_view(syn / "bottle" / f"00{i}_00.pcd")
@@ -352,15 +354,22 @@ def test_see_teach_learns_labelled_files_category_by_category(tmp_path) -> None:
         for path in paths:
             c = read_view(path)
             one_process.teach(c.points, [names[category][i] for i in c.labels], category)
-    held_out = syn / "bottle" / "002_00.pcd"
-    assert (
-        _recognised_scores(model, kb, held_out)
-        == one_process.see(read_view(held_out).points).scores
-    )
+    both = _recognised_scores(model, kb, held_out)
+    assert both == one_process.see(read_view(held_out).points).scores
     with KnowledgeBase(kb) as store:
         assert Recogniser.load(model, store).learner.predict_one(
             taught_features(names["mug"], "mug")
         ) == one_process.learner.predict_one(taught_features(names["mug"], "mug"))
+        bottle_tx = store.transactions()[-1].txid
+    # kb undo of the bottle teach takes the segmenter and AABL back to mug alone
+    res = runner.invoke(app, ["kb", "undo", str(bottle_tx), "--kb", kb])
+    assert res.exit_code == 0, res.output
+    assert _recognised_scores(model, kb, held_out) == mug_only
+    with KnowledgeBase(kb) as store:
+        assert list(Recogniser.load(model, store).known()) == ["mug"]
+        again = store.transactions()[-1].txid
+    res = runner.invoke(app, ["kb", "undo", str(again), "--kb", kb])
+    assert res.exit_code == 0 and _recognised_scores(model, kb, held_out) == both
 
 
 def test_see_teach_refuses_bad_labels_and_mismatched_models_changing_nothing(tmp_path) -> None:

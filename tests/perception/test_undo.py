@@ -114,7 +114,7 @@ def test_an_undo_whose_model_is_gone_is_refused_and_changes_nothing(
     assert blob.is_file()  # kept while the KB names it
     blob.unlink()
     count, files = len(kb.transactions()), sorted(p.name for p in where.iterdir())
-    with pytest.raises(FileNotFoundError, match=f"brings back category 'mug' of .*{blob.name}"):
+    with pytest.raises(FileNotFoundError, match=f"brings back category:mug of .*{blob.name}"):
         undo(kb, forgot)
     assert len(kb.transactions()) == count and sorted(p.name for p in where.iterdir()) == files
     assert agrees(kb, where) == {"plate": 4}

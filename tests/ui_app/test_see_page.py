@@ -15,6 +15,7 @@ from kb.store import KnowledgeBase
 from perception.io import read_cloud, write_pcd, write_ply
 from perception.recognise import FRAMEWORK, Recogniser
 from perception.synthetic import generate_complete, generate_dataset
+from ui.app.session import SELECT_KEY
 from ui.app.views.see import MODEL_ENV, recognised_before
 
 CATEGORIES = ["mug", "cup", "bottle"]
@@ -181,6 +182,7 @@ def test_a_malformed_upload_is_named_by_its_own_file_name_and_line(
 ) -> None:
     header = "ply\nformat ascii 1.0\nelement vertex 2\n"
     header += "".join(f"property float {c}\n" for c in "xyz") + "end_header\n"
+    before = app_kb.facts()  # the segmenter's blobs (part_model)
     at = open_page("see")
     at.text_input(key="see_model").set_value(str(model))
     at.radio(key="see_origin").set_value("Upload").run()
@@ -188,7 +190,7 @@ def test_a_malformed_upload_is_named_by_its_own_file_name_and_line(
     at.button(key="see_run").click().run()
     assert not at.exception, at.exception
     assert texts(at.error) == "Cannot read the cloud `scan_3.ply:9`: expected 3 numbers, found 2"
-    assert not at.success and app_kb.facts() == []
+    assert not at.success and app_kb.facts() == before
 
 
 def test_recognised_before_lists_an_earlier_object_with_its_parts(
@@ -246,6 +248,15 @@ def test_teaching_a_labelled_cloud_adds_its_category_and_parts(
     assert app_kb.history()[-1].actor == at.session_state["actor"]
     at = recognise(open_page, model, cloud)
     assert "bowl" in list(at.dataframe[1].value["category"])
+    # taught by mistake: the History page undoes the teach, segmenter and AABL alike
+    at = open_page("history", {SELECT_KEY: FRAMEWORK})
+    taught = app_kb.history(FRAMEWORK)[-1].txid
+    assert at.selectbox(key="undo_txid").value == taught
+    at.button[0].click().run()
+    assert f"Transaction {taught} undone" in at.success[0].value
+    assert "bowl" not in Recogniser.load(model, app_kb).known()
+    at = recognise(open_page, model, cloud)
+    assert "bowl" not in list(at.dataframe[1].value["category"])
 
 
 def test_teaching_parts_refuses_unlabelled_clouds_and_wrong_part_lists(

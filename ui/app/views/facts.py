@@ -3,8 +3,8 @@
 Perception writes facts, not arguments: each recognition's answer
 (``recognised_as`` from ``seewhy see``, ``like_category`` from ``seewhy
 perceive ask``), the parts it found (``has_part``, ``like``) and where its
-models live (``local_hdp_model``, ``taught_views``). The page lists the live
-ones, filtered by a text, and lets the expert retract a wrong one: one
+models live (``local_hdp_model``, ``taught_views``, ``part_model``). The page
+lists the live ones, filtered by a text, and lets the expert retract a wrong one: one
 transaction logged under the expert's name, which ``seewhy kb undo`` reverses.
 """
 
