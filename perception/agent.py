@@ -8,7 +8,7 @@ the model blobs (``.npz``) and the dictionary into a directory and, given a
 KB, one fact per category pointing to its blob; :meth:`load` restores an agent
 that answers exactly as before. Blobs are named after the state they hold and
 kept while a KB fact names them, so ``kb undo`` of a teach or forget can bring
-the model back with the facts (:mod:`perception.undo`).
+the model back with the facts (:mod:`perception.model_sync`).
 
 The dictionary of a new agent (:func:`synthetic_dictionary`) is built once from
 a pool of synthetic views of every generator category (§4.3.3 builds it from a
@@ -190,7 +190,7 @@ class PerceptionAgent:
         beside it, then swapped in, so a failed save leaves the old one. Given
         ``kb``, the blobs of earlier states that its facts (live or retracted)
         still name are kept in it, so that ``kb undo`` can go back to them
-        (:func:`perception.undo.undo`).
+        (:func:`perception.model_sync.undo`).
 
         A directory that holds anything but a saved agent is refused
         (:class:`FileExistsError`), so that nothing else is ever replaced."""

@@ -9,7 +9,7 @@ Local-HDP model (:mod:`perception.agent`, subject ``category:<label>``) or a
 (:func:`perception.model_files.blob_name`), so a save changes the facts of the
 pieces that changed only, and the blobs the KB names, live or retracted, are
 kept (:func:`named_blobs`, :func:`perception.model_files.replaced`): an undone save
-finds the earlier state still on disk (:mod:`perception.undo`).
+finds the earlier state still on disk (:mod:`perception.model_sync`).
 """
 
 from __future__ import annotations

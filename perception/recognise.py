@@ -419,7 +419,7 @@ class Recogniser:
         saved segmenter is refused); AABL into ``kb`` framework ``see:aabl``, logged
         under ``actor``, with one ``part_model`` fact per (category, part) label
         naming its blob in the same transaction (:mod:`perception.model_facts`), so
-        that ``kb undo`` takes both back (:mod:`perception.undo`). The blobs the
+        that ``kb undo`` takes both back (:mod:`perception.model_sync`). The blobs the
         KB's facts name are kept in ``directory``."""
         directory = Path(directory).resolve()
         self.check_target(directory)

@@ -10,7 +10,7 @@ category's model is updated with the view). ``ask CLOUD…`` names each cloud's
 category with the per-word bound of every category and records
 ``(object, like_category, label)`` in the KB. ``forget LABEL`` drops a category
 taught by mistake (:meth:`perception.agent.PerceptionAgent.forget_saved`) and
-names the ``seewhy kb undo`` that brings it back (:mod:`perception.undo`);
+names the ``seewhy kb undo`` that brings it back (:mod:`perception.model_sync`);
 ``categories`` lists what a model knows.
 """
 
@@ -32,8 +32,8 @@ from perception.bow import Dictionary
 from perception.features import read_view
 from perception.io import Cloud
 from perception.local_hdp import known_categories
+from perception.model_sync import forgotten
 from perception.render import render_segmentations, word_leaning
-from perception.undo import forgotten
 from perception.word_evidence import WordEvidence
 from ui.cli_kb import Actor, require_directory, require_folder, user_errors
 from ui.cli_learn import KbUrl

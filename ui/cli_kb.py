@@ -227,9 +227,13 @@ def retract_fact(
     actor: Actor = None,
     note: Note = None,
 ) -> None:
-    """Retract a fact, e.g. a wrong perception answer (soft delete; kb undo restores it)."""
+    """Retract a fact, e.g. a wrong perception answer (soft delete; kb undo restores it).
+
+    A saved model's facts are refused: forget the category or undo the teach instead."""
+    from perception.model_sync import retract_fact as retract_unless_model  # as in undo
+
     with user_errors(), open_kb(kb) as store:
-        txid = store.retract_fact(fact_id, actor=actor, note=note)
+        txid = retract_unless_model(store, fact_id, actor=actor, note=note)
         out.print(f"retracted fact {fact_id} (transaction {txid})")
 
 
@@ -356,7 +360,7 @@ def undo(
 
     A perception model whose categories the transaction taught or forgot follows
     the KB: a forgotten category comes back, a taught one goes back to what it was."""
-    from perception.undo import undo as undo_with_models  # numpy & co. only when undoing
+    from perception.model_sync import undo as undo_with_models  # numpy & co. only here
 
     with user_errors(), open_kb(kb) as store:
         new = undo_with_models(store, txid, actor=actor, note=note)

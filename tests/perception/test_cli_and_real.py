@@ -305,6 +305,11 @@ def test_kb_undo_of_a_forget_brings_the_category_back(tmp_path, good_dir):
         read_cloud(good_dir / "vase.pcd").points
     )
     assert again.scores == asked.scores
+    with KnowledgeBase(kb_url) as kb:
+        blob_fact = kb.facts(predicate="local_hdp_model")[0]["id"]
+    res = runner.invoke(app, ["kb", "retract", "fact", str(blob_fact), "--kb", kb_url])
+    text = " ".join(res.output.split())
+    assert res.exit_code == 2 and "describes a saved model" in text, text
     for blob in (tmp_path / "model").glob("category_*.npz"):
         blob.unlink()
     res = runner.invoke(app, ["kb", "undo", str(forgot + 1), "--kb", kb_url])

@@ -321,6 +321,13 @@ def test_facts_filters_and_retracts_one_under_the_experts_name(
     assert {f["subject"] for f in app_kb.facts()} == {"vase", "bottle", "category:bowl"}
     at.text_input(key="facts_filter").set_value("no such thing").run()
     assert "0 of 3 live facts shown" in texts(at.caption) and not at.dataframe
+    # a model's own fact: the model would keep the category, so it is refused
+    at.text_input(key="facts_filter").set_value("taught_views").run()
+    (model_fact,) = app_kb.facts(subject="category:bowl")
+    at.selectbox(key="facts_retract").set_value(model_fact["id"])
+    next(b for b in at.button if b.label == "Retract").click().run()
+    assert "describes a saved model" in texts(at.error) and not at.success
+    assert len(app_kb.facts()) == 3
 
 
 def test_no_page_draws_a_stray_string() -> None:

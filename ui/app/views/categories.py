@@ -15,7 +15,7 @@ views at once, as ``seewhy perceive teach LABEL CLOUD…``. The first teach of a
 new directory builds its dictionary from synthetic views
 (:func:`perception.agent.synthetic_dictionary`), as the CLI does. *Forget* drops a
 category taught by mistake, as ``seewhy perceive forget``; *Bring back* undoes
-a forget, as ``seewhy kb undo`` does (:mod:`perception.undo`).
+a forget, as ``seewhy kb undo`` does (:mod:`perception.model_sync`).
 """
 
 from __future__ import annotations
@@ -29,9 +29,9 @@ from kb.errors import KBError
 from perception.agent import Answer, PerceptionAgent
 from perception.local_hdp import known_categories
 from perception.model_files import ModelFormatError
+from perception.model_sync import forgotten, undo
 from perception.recorded import explain_recorded, local_hdp_answers
 from perception.render import word_leaning
-from perception.undo import forgotten, undo
 from ui.app import session
 from ui.app.clouds import SUFFIXES, Cloud, cloud_inputs, png, read_chosen, read_upload
 
@@ -168,11 +168,11 @@ def forget(where: Path, label: str) -> None:
 
 def bring_back(where: Path, label: str, txid: int) -> None:
     """Undo transaction ``txid``, which dropped ``label``, under the expert's name
-    (:func:`perception.undo.undo`), and rerun; a refusal is shown and nothing changes."""
+    (:func:`perception.model_sync.undo`), and rerun; a refusal is shown and nothing changes."""
     try:
         undo(session.kb(), txid, actor=session.actor(), note=f"bring back {label}",
              source="expert")  # fmt: skip
-    except (FileNotFoundError, ModelFormatError, KBError, OSError) as exc:
+    except (ModelFormatError, KBError, OSError) as exc:
         st.error(f"Not brought back: {exc}", icon=":material/block:")
         return
     session.flash(f"Brought {label} back: transaction {txid} undone.")

@@ -5,13 +5,15 @@ Perception writes facts, not arguments: each recognition's answer
 perceive ask``), the parts it found (``has_part``, ``like``) and where its
 models live (``local_hdp_model``, ``taught_views``, ``part_model``). The page
 lists the live ones, filtered by a text, and lets the expert retract a wrong one: one
-transaction logged under the expert's name, which ``seewhy kb undo`` reverses.
+transaction logged under the expert's name, which ``seewhy kb undo`` reverses (a
+model's own facts are refused, :func:`perception.model_sync.retract_fact`).
 """
 
 from __future__ import annotations
 
 import streamlit as st
 
+from perception.model_sync import retract_fact
 from ui.app import session
 
 COLUMNS = ("id", "subject", "predicate", "object", "confidence", "provenance", "actor")
@@ -48,9 +50,10 @@ def render() -> None:
     note = st.text_input("Why (kept in the change log)", key="facts_note")
     if st.button("Retract", key="facts_retract_button"):
         with session.refusals():
-            txid = session.kb().retract_fact(
-                chosen, actor=session.actor(), note=note or "retracted on the Facts page"
-            )
+            txid = retract_fact(
+                session.kb(), chosen, actor=session.actor(),
+                note=note or "retracted on the Facts page",
+            )  # fmt: skip
             session.flash(f"Retracted fact {chosen} (transaction {txid}; `seewhy kb undo {txid}`).")
             st.rerun()
 

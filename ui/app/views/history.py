@@ -7,7 +7,7 @@ import json
 import streamlit as st
 
 from kb.store import Change
-from perception.undo import undo
+from perception.model_sync import undo
 from ui.app import session
 
 LIMIT = 500

@@ -1,4 +1,5 @@
-"""Undo a KB transaction, and bring the saved perception models it touched along.
+"""Keep the saved perception models and the KB in step: undo a KB transaction and
+bring the models it touched along; refuse to retract a model's fact on its own.
 
 Two kinds of saved model name their pieces' blobs in KB facts
 (:mod:`perception.model_facts`): the Local-HDP agent, one fact per category
@@ -17,9 +18,13 @@ exactly as before; an undone teach takes the model back to what it had.
 
 Before anything is written, every blob the undo would bring back must be
 there (a model saved since without the KB may have dropped it); otherwise the
-undo is refused (:class:`FileNotFoundError` naming the piece and the file) and
+undo is refused (:class:`kb.errors.IntegrityError` naming the piece and the file) and
 neither the KB nor the model changes. The directories are held under their
 update locks throughout, so no teacher saves in between.
+
+A model's facts are not retracted one by one (:func:`retract_fact`): the fact
+would go while the model still has the piece. A category is forgotten with
+``seewhy perceive forget``, a teach taken back with ``seewhy kb undo``.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
 
+from kb.errors import IntegrityError
 from perception import model_files
 from perception.agent import MODEL_FACTS, PerceptionAgent
 from perception.local_hdp import saved_categories
@@ -91,7 +97,7 @@ def undo(kb, txid: int, **meta) -> int:
         for _, directory, blobs in after:
             for subject, name in blobs.items():
                 if not (directory / name).is_file():
-                    raise FileNotFoundError(
+                    raise IntegrityError(
                         f"undoing transaction {txid} brings back {subject} of {directory}, "
                         f"but its model {directory / name} is gone"
                     )
@@ -99,6 +105,22 @@ def undo(kb, txid: int, **meta) -> int:
         for kind, directory, blobs in after:
             kind.follow(directory, blobs, kb)
     return new
+
+
+def retract_fact(kb, fact_id: int, **meta) -> int:
+    """Retract the live fact ``fact_id`` (``meta``: actor, note, source), unless it
+    describes a saved model (:class:`kb.errors.IntegrityError` saying how to drop
+    that piece instead); returns the transaction's id."""
+    for predicate in (*MODEL_FACTS, PART_MODEL):
+        for f in kb.facts(predicate=predicate, retracted=True):
+            if f["id"] == fact_id and f["retracted_tx"] is None:
+                raise IntegrityError(
+                    f"fact {fact_id} ({f['subject']} {predicate}) describes a saved model, "
+                    "which would keep what the fact says; forget a category with `seewhy "
+                    f"perceive forget`, or undo the teach that wrote it: `seewhy kb undo "
+                    f"{f['created_tx']}`"
+                )
+    return kb.retract_fact(fact_id, **meta)
 
 
 def forgotten(kb, directory: str | Path) -> dict[str, int]:

@@ -1,15 +1,17 @@
-"""``kb undo`` of a Local-HDP teach or forget: the model directory follows the KB."""
+"""The Local-HDP model and the KB in step: ``kb undo`` of a teach or forget takes the
+model directory along; a model's fact is not retracted on its own."""
 
 from pathlib import Path
 
 import pytest
 
+from kb.errors import IntegrityError
 from kb.store import KnowledgeBase
 from perception.agent import MODEL_FACTS, PerceptionAgent
 from perception.bow import build_dictionary
 from perception.features import view_spin_images
+from perception.model_sync import forgotten, retract_fact, undo
 from perception.synthetic import generate_dataset
-from perception.undo import forgotten, undo
 
 
 @pytest.fixture(scope="module")
@@ -114,7 +116,7 @@ def test_an_undo_whose_model_is_gone_is_refused_and_changes_nothing(
     assert blob.is_file()  # kept while the KB names it
     blob.unlink()
     count, files = len(kb.transactions()), sorted(p.name for p in where.iterdir())
-    with pytest.raises(FileNotFoundError, match=f"brings back category:mug of .*{blob.name}"):
+    with pytest.raises(IntegrityError, match=f"brings back category:mug of .*{blob.name}"):
         undo(kb, forgot)
     assert len(kb.transactions()) == count and sorted(p.name for p in where.iterdir()) == files
     assert agrees(kb, where) == {"plate": 4}
@@ -142,3 +144,17 @@ def test_an_undo_that_touches_no_model_leaves_it_alone(tmp_path, views, kb, dict
     undo(kb, txid)
     assert not kb.facts(subject="object:1")
     assert {p.name: p.stat().st_mtime_ns for p in where.iterdir()} == files
+
+
+def test_a_models_fact_is_not_retracted_on_its_own(tmp_path, views, kb, dictionary):
+    where = tmp_path / "model"
+    taught = teach(where, views, "mug", kb, dictionary)
+    count = len(kb.transactions())
+    for fact in facts_of(kb, where)["mug"].values():
+        with pytest.raises(IntegrityError, match=f"`seewhy kb undo {taught}`"):
+            retract_fact(kb, fact["id"], actor="alice")
+    assert len(kb.transactions()) == count and agrees(kb, where) == {"mug": 4}
+    kb.add_fact("object:1", "like_category", "mug")
+    (answer,) = kb.facts(subject="object:1")
+    retract_fact(kb, answer["id"], actor="alice")  # a perception answer is retracted
+    assert not kb.facts(subject="object:1") and kb.transactions()[-1].actor == "alice"
