@@ -35,7 +35,7 @@ from perception.features import (
     keypoint_spin_images,
     view_spin_images,
 )
-from perception.local_hdp import LocalHDP
+from perception.local_hdp import LocalHDP, saved_categories
 from perception.model_facts import fact_changes, named_blobs
 from perception.model_files import reading_model
 from perception.word_evidence import WordEvidence, weigh
@@ -46,6 +46,44 @@ MODEL_FACTS = ("local_hdp_model", "taught_views")
 #: the summary of its keypoint evidence (JSON, :meth:`WordEvidence.to_dict`).
 LIKE_CATEGORY, LOCAL_HDP_BOUNDS = "like_category", "local_hdp_bounds"
 LOCAL_HDP_EVIDENCE = "local_hdp_evidence"
+
+
+def _model_facts(
+    directory: Path, blobs: dict[str, str], views: dict[str, int]
+) -> dict[tuple[str, str], str]:
+    """The ``MODEL_FACTS`` of a model in ``directory`` with these blobs and views."""
+    return {
+        (f"category:{label}", predicate): value
+        for label, name in blobs.items()
+        for predicate, value in zip(
+            MODEL_FACTS, (str(directory / name), str(views[label])), strict=True
+        )
+    }
+
+
+def _record_earlier(kb, directory: Path, actor: str | None) -> None:
+    """Record in ``kb`` the categories of the agent saved in ``directory`` that it has
+    no fact of (the agent was saved before without this KB), in a transaction of
+    their own: an undo of the save that follows then takes the model back to them,
+    not to nothing. A category whose facts another model saved later holds (the
+    same name in two models of one KB: the last save holds them) is left to it."""
+    if not PerceptionAgent.saved_in(directory):
+        return
+    recorded = {f["subject"] for f in kb.facts(predicate=MODEL_FACTS[0])}
+    blobs = {label: name for label, name in saved_categories(directory).items()
+             if f"category:{label}" not in recorded}  # fmt: skip
+    if not blobs:
+        return
+    views = {}
+    with reading_model(directory):
+        for label, name in blobs.items():
+            with np.load(directory / name) as blob:
+                views[label] = int(blob["views"])
+    earlier = _model_facts(directory, blobs, views)
+    changes = fact_changes(kb, directory, earlier, MODEL_FACTS, complete=False)
+    note = "perception model recorded as it was saved before, without this KB"
+    with kb.transaction(actor, source="perception", note=note) as tx:
+        changes.write(tx)
 
 
 def synthetic_dictionary(
@@ -196,6 +234,8 @@ class PerceptionAgent:
         (:class:`FileExistsError`), so that nothing else is ever replaced."""
         directory = Path(directory).resolve()
         self.check_target(directory)
+        if kb is not None:
+            _record_earlier(kb, directory, actor)
         named = named_blobs(kb, directory, MODEL_FACTS[0]) if kb is not None else []
         with model_files.replaced(directory, keep=named) as staging:
             names = self.learner.save(staging)
@@ -203,14 +243,8 @@ class PerceptionAgent:
             (staging / "descriptor.json").write_text(json.dumps(asdict(self.config)))
         if kb is None:
             return
-        current = {
-            (f"category:{label}", predicate): value
-            for label, path in names.items()
-            for predicate, value in zip(
-                MODEL_FACTS, (str(directory / path.name), str(self.learner.views[label])),
-                strict=True,
-            )
-        }  # fmt: skip
+        blobs = {label: path.name for label, path in names.items()}
+        current = _model_facts(directory, blobs, self.learner.views)
         changes = fact_changes(kb, directory, current, MODEL_FACTS)
         if changes:
             with kb.transaction(actor, source="perception", note="perception model saved") as tx:

@@ -46,18 +46,23 @@ class FactChanges:
 
 
 def fact_changes(
-    kb, directory: Path, current: dict[tuple[str, str], str], predicates: tuple[str, ...]
+    kb,
+    directory: Path,
+    current: dict[tuple[str, str], str],
+    predicates: tuple[str, ...],
+    complete: bool = True,
 ) -> FactChanges:
     """The changes that make ``kb`` describe the model saved in ``directory``, whose
     pieces' facts are ``current`` (``predicates[0]`` is the blob predicate): a
-    fact whose value changed is retracted and the new one added, and the facts of
-    a piece whose blob was in ``directory`` but that the model no longer has are
-    retracted. Another model's facts about the same subject are left alone."""
+    fact whose value changed is retracted and the new one added, and (when
+    ``current`` is ``complete``) the facts of a piece whose blob was in
+    ``directory`` but that the model no longer has are retracted. Another model's
+    facts about the same subject are left alone."""
     live = {(f["subject"], f["predicate"]): f for p in predicates for f in kb.facts(predicate=p)}
     ours = {subject for (subject, predicate), f in live.items()
             if predicate == predicates[0] and Path(f["object"]).parent == directory}  # fmt: skip
     gone = [f["id"] for key, f in live.items()
-            if key[0] in ours and key[1] in predicates and key not in current]  # fmt: skip
+            if complete and key[0] in ours and key not in current]  # fmt: skip
     add = {key: value for key, value in current.items()
            if key not in live or live[key]["object"] != value}  # fmt: skip
     replaced = [live[key]["id"] for key in add if key in live]

@@ -24,11 +24,15 @@ update locks throughout, so no teacher saves in between.
 
 A model's facts are not retracted one by one (:func:`retract_fact`): the fact
 would go while the model still has the piece. A category is forgotten with
-``seewhy perceive forget``, a teach taken back with ``seewhy kb undo``.
+``seewhy perceive forget``, a teach taken back with ``seewhy kb undo``: the
+transaction to give it is the one that last wrote the piece
+(:func:`last_written`), dropped it (:func:`forgotten`), or any of a Local-HDP
+model's changes (:func:`model_changes`).
 """
 
 from __future__ import annotations
 
+from collections import defaultdict
 from collections.abc import Callable
 from contextlib import ExitStack
 from dataclasses import dataclass
@@ -56,7 +60,7 @@ class SavedKind:
 
 
 def _follow_agent(directory: Path, blobs: dict[str, str], kb) -> None:
-    labels = {subject.removeprefix("category:"): name for subject, name in blobs.items()}
+    labels = {_label(subject): name for subject, name in blobs.items()}
     PerceptionAgent.load(directory, labels).save(directory, kb)
 
 
@@ -123,6 +127,48 @@ def retract_fact(kb, fact_id: int, **meta) -> int:
     return kb.retract_fact(fact_id, **meta)
 
 
+def last_written(kb, kind: SavedKind, directory: str | Path, subjects: list[str]) -> int | None:
+    """The transaction that last wrote a live blob fact of ``subjects`` in ``directory``
+    (of a model of ``kind``): after a teach, the one whose :func:`undo` takes it back."""
+    directory = Path(directory).resolve()
+    txids = [f["created_tx"] for f in kb.facts(predicate=kind.predicate, retracted=True)
+             if f["retracted_tx"] is None and f["subject"] in subjects
+             and Path(f["object"]).parent == directory]  # fmt: skip
+    return max(txids, default=None)
+
+
+def model_changes(kb, directory: str | Path) -> list[dict]:
+    """The transactions that changed the Local-HDP model saved in ``directory``, newest
+    first, each a row: ``tx``, ``time``, ``actor``, ``change`` (the categories whose
+    model it wrote and those it dropped, and which transaction it undid) and
+    ``note``; any of them can be undone (:func:`undo`)."""
+    directory = Path(directory).resolve()
+    facts = [f for f in _blob_facts(kb, LOCAL_HDP) if Path(f["object"]).parent == directory]
+    wrote: dict[int, list[str]] = defaultdict(list)
+    dropped: dict[int, list[str]] = defaultdict(list)
+    for f in facts:
+        wrote[f["created_tx"]].append(_label(f["subject"]))
+    for f in facts:
+        label, txid = _label(f["subject"]), f["retracted_tx"]
+        if txid is not None and label not in wrote[txid]:
+            dropped[txid].append(label)
+    info = {t.txid: t for t in kb.transactions()}
+    rows = []
+    for txid in sorted(set(wrote) | set(dropped), reverse=True):
+        t = info[txid]
+        change = [f"{verb} {', '.join(labels)}"
+                  for verb, labels in (("updated", wrote[txid]), ("dropped", dropped[txid]))
+                  if labels]  # fmt: skip
+        undid = "" if t.undoes is None else f"undid {t.undoes}: "
+        rows.append({"tx": txid, "time": t.time, "actor": t.actor,
+                     "change": undid + "; ".join(change), "note": t.note or ""})  # fmt: skip
+    return rows
+
+
+def _label(subject: str) -> str:
+    return subject.removeprefix("category:")
+
+
 def forgotten(kb, directory: str | Path) -> dict[str, int]:
     """The categories that the Local-HDP model in ``directory`` had and has no more
     (forgotten, or their first teach undone), each with the transaction that dropped
@@ -138,7 +184,7 @@ def forgotten(kb, directory: str | Path) -> dict[str, int]:
     dropped: dict[str, int] = {}
     for f in facts:
         if f["subject"] not in present and (f["subject"], f["retracted_tx"]) not in replaced:
-            label = f["subject"].removeprefix("category:")
+            label = _label(f["subject"])
             dropped[label] = max(dropped.get(label, 0), f["retracted_tx"])
     return dropped
 

@@ -32,7 +32,7 @@ from perception.bow import Dictionary
 from perception.features import read_view
 from perception.io import Cloud
 from perception.local_hdp import known_categories
-from perception.model_sync import forgotten
+from perception.model_sync import LOCAL_HDP, forgotten, last_written
 from perception.render import render_segmentations, word_leaning
 from perception.word_evidence import WordEvidence
 from ui.cli_kb import Actor, require_directory, require_folder, user_errors
@@ -83,8 +83,16 @@ def teach(
         with KnowledgeBase(kb) as store:
             taught = ((c.points, c.normals) for _, c in tracked(views, f"teaching {label}"))
             agent = PerceptionAgent.teach_saved(model, label, taught, store, dictionary, actor)
+            txid = last_written(store, LOCAL_HDP, model, [f"category:{label}"])
     known = ", ".join(f"{c} ({_views(n)})" for c, n in agent.learner.views.items())
     out.print(f"taught {label} {_views(len(views))}; the model in {model} knows {known}")
+    print_undo(txid, "takes this teach back")
+
+
+def print_undo(txid: int | None, what: str) -> None:
+    """Name the ``seewhy kb undo`` of transaction ``txid`` (when there is one)."""
+    if txid is not None:
+        out.print(f"`seewhy kb undo {txid}` {what}", highlight=False)
 
 
 def tracked(items: list[T], what: str) -> Iterator[T]:
@@ -204,8 +212,7 @@ def forget(
             txid = forgotten(store, model).get(label)
     left = ", ".join(PerceptionAgent.load(model).learner.views) or "no category"
     out.print(f"forgot {label} ({_views(views)}); the model in {model} knows {left}")
-    if txid is not None:
-        out.print(f"`seewhy kb undo {txid}` brings {label} back", highlight=False)
+    print_undo(txid, f"brings {label} back")
 
 
 def categories(

@@ -24,10 +24,11 @@ from kb.store import KnowledgeBase
 from perception.features import read_view
 from perception.io import Cloud
 from perception.io_checks import CloudFormatError
-from perception.recognise import Recogniser, parts_of_points
+from perception.model_sync import SEGMENTER, last_written
+from perception.recognise import Recogniser, part_subject, parts_of_points
 from perception.render import recognised, render_segmentations
 from perception.synthetic import CATEGORIES, generate_dataset
-from ui.cli_categories import tracked
+from ui.cli_categories import print_undo, tracked
 from ui.cli_kb import Actor, require_directory, require_folder, user_errors
 from ui.cli_learn import KbUrl
 
@@ -101,9 +102,12 @@ def teach(
                 for _, cloud, each in tracked(labelled, f"teaching {category}")
             )
             rec = Recogniser.teach_saved(model, store, category, taught, actor)
+            subjects = [part_subject(category, part) for part in rec.known()[category]]
+            txid = last_written(store, SEGMENTER, model, subjects)
     n = len(labelled)
     clouds_taught = f"{n} cloud{'' if n == 1 else 's'}"
     out.print(f"taught {category} from {clouds_taught}; {model} now knows {rec.known_text()}")
+    print_undo(txid, "takes this teach back (segmenter and AABL)")
 
 
 def _category_and_parts(

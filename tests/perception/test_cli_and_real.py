@@ -284,7 +284,10 @@ def test_kb_undo_of_a_forget_brings_the_category_back(tmp_path, good_dir):
         res = runner.invoke(
             app, ["perceive", "teach", label, cloud, *common, "--dictionary-size", "20"]
         )
+        with KnowledgeBase(kb_url) as kb:
+            taught = kb.transactions()[-1].txid
         assert res.exit_code == 0, res.output
+        assert f"`seewhy kb undo {taught}` takes this teach back" in res.output
     asked = PerceptionAgent.load(tmp_path / "model").answer(
         read_cloud(good_dir / "vase.pcd").points
     )

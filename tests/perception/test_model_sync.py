@@ -10,7 +10,7 @@ from kb.store import KnowledgeBase
 from perception.agent import MODEL_FACTS, PerceptionAgent
 from perception.bow import build_dictionary
 from perception.features import view_spin_images
-from perception.model_sync import forgotten, retract_fact, undo
+from perception.model_sync import forgotten, model_changes, retract_fact, undo
 from perception.synthetic import generate_dataset
 
 
@@ -158,3 +158,27 @@ def test_a_models_fact_is_not_retracted_on_its_own(tmp_path, views, kb, dictiona
     (answer,) = kb.facts(subject="object:1")
     retract_fact(kb, answer["id"], actor="alice")  # a perception answer is retracted
     assert not kb.facts(subject="object:1") and kb.transactions()[-1].actor == "alice"
+
+
+def test_undoing_the_first_teach_with_a_kb_keeps_what_was_saved_without_it(
+    tmp_path, views, kb, dictionary
+):
+    """A model saved without this KB is recorded as it was before the teach, so the
+    undo of the teach takes it back there, not to no category."""
+    where = tmp_path / "model"
+    agent = PerceptionAgent.new(dictionary)
+    for category, n in (("mug", 2), ("plate", None)):
+        for points, normals in of(views, category)[:n]:
+            agent.teach(points, category, normals)
+    agent.save(where)
+    before = dict(agent.learner.views)
+    taught = teach(where, views, "mug", kb, dictionary, n=1)
+    rows = model_changes(kb, where)
+    assert [(r["tx"], r["change"]) for r in rows] == [
+        (taught, "updated mug"),
+        (taught - 1, f"updated {', '.join(before)}"),
+    ]
+    assert rows[1]["note"].startswith("perception model recorded as it was saved before")
+    undo(kb, taught, actor="alice")
+    assert agrees(kb, where) == before
+    assert model_changes(kb, where)[0]["change"] == f"undid {taught}: updated mug"

@@ -346,7 +346,9 @@ def test_see_teach_learns_labelled_files_category_by_category(tmp_path) -> None:
     args = ["see-teach", *map(str, bottles), "--category", "bottle", "--parts"]
     res = runner.invoke(app, [*args, ",".join(names["bottle"]), "--model", str(model), "--kb", kb])
     assert res.exit_code == 0, res.output
-    taught_parts = " ".join(res.output.split()).split("bottle (")[-1].rstrip(")").split(", ")
+    bottle_out = res.output
+    knows = " ".join(res.output.split()).split("now knows ")[1].split(" `seewhy kb undo")[0]
+    taught_parts = knows.split("bottle (")[-1].rstrip(")").split(", ")
     assert sorted(taught_parts) == sorted(names["bottle"])
 
     one_process = Recogniser()
@@ -361,6 +363,7 @@ def test_see_teach_learns_labelled_files_category_by_category(tmp_path) -> None:
             taught_features(names["mug"], "mug")
         ) == one_process.learner.predict_one(taught_features(names["mug"], "mug"))
         bottle_tx = store.transactions()[-1].txid
+    assert f"`seewhy kb undo {bottle_tx}` takes this teach back (segmenter and AABL)" in bottle_out
     # kb undo of the bottle teach takes the segmenter and AABL back to mug alone
     res = runner.invoke(app, ["kb", "undo", str(bottle_tx), "--kb", kb])
     assert res.exit_code == 0, res.output

@@ -73,7 +73,7 @@ def test_the_first_teach_creates_the_model_and_logs_its_facts_under_the_expert(
     assert [s.value for s in at.success] == [
         "Taught bowl with `bowl.pcd`: its model has 1 view(s) now."
     ]
-    (known,) = at.dataframe
+    known = at.dataframe[0]  # then this model's changes
     assert known.value.to_dict("records")[0]["category"] == "bowl"
     assert PerceptionAgent.load(where).learner.views == {"bowl": 1}
     facts = {f["predicate"]: f for f in app_kb.facts("category:bowl")}
@@ -177,6 +177,32 @@ def test_forget_drops_a_category_under_the_experts_name(
     assert PerceptionAgent.load(model).learner.views == {"bowl": 1, "plate": 1, "bwol": 1}
     assert "cat_back" not in [box.key for box in at.selectbox]  # nothing left to bring back
     assert app_kb.transactions()[-1].actor == "dr-typo"
+
+
+def test_a_teach_is_undone_from_the_models_changes(
+    open_page, app_kb: KnowledgeBase, model: Path
+) -> None:
+    """The fixture's model was saved without this KB: the first teach with it records
+    the model as it was first, so undoing the teach keeps bowl's and plate's views."""
+    at = open_page("categories")
+    at.text_input(key="cat_model").set_value(str(model)).run()
+    assert "cat_undo" not in [box.key for box in at.selectbox]  # no change in this KB yet
+    bowl = read_view(GOOD / "bowl.pcd")
+    PerceptionAgent.teach_saved(model, "bowl", [(bowl.points, bowl.normals)], app_kb)
+    at = open_page("categories", {ACTOR_KEY: "dr-undo"})
+    at.text_input(key="cat_model").set_value(str(model)).run()
+    rows = at.dataframe[1].value.to_dict("records")
+    taught = app_kb.transactions()[-1].txid
+    assert [(r["tx"], r["change"]) for r in rows] == [
+        (taught, "updated bowl"),
+        (taught - 1, "updated bowl, plate"),
+    ]
+    at.selectbox(key="cat_undo").set_value(taught).run()
+    at.button(key="cat_undo_button").click().run()
+    assert not at.exception and not at.error, texts(at.error)
+    assert texts(at.success) == f"Transaction {taught} undone."
+    assert PerceptionAgent.load(model).learner.views == {"bowl": 1, "plate": 1}
+    assert app_kb.transactions()[-1].actor == "dr-undo"
 
 
 def teach_uploads(open_page, model: Path, files: list[tuple[str, bytes]], label: str) -> AppTest:

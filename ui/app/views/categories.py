@@ -15,7 +15,9 @@ views at once, as ``seewhy perceive teach LABEL CLOUD…``. The first teach of a
 new directory builds its dictionary from synthetic views
 (:func:`perception.agent.synthetic_dictionary`), as the CLI does. *Forget* drops a
 category taught by mistake, as ``seewhy perceive forget``; *Bring back* undoes
-a forget, as ``seewhy kb undo`` does (:mod:`perception.model_sync`).
+a forget, and *Changes to this model* lists the transactions that changed its
+categories and undoes any one, as ``seewhy kb undo`` does
+(:mod:`perception.model_sync`).
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from kb.errors import KBError
 from perception.agent import Answer, PerceptionAgent
 from perception.local_hdp import known_categories
 from perception.model_files import ModelFormatError
-from perception.model_sync import forgotten, undo
+from perception.model_sync import forgotten, model_changes, undo
 from perception.recorded import explain_recorded, local_hdp_answers
 from perception.render import word_leaning
 from ui.app import session
@@ -166,19 +168,6 @@ def forget(where: Path, label: str) -> None:
     st.rerun()
 
 
-def bring_back(where: Path, label: str, txid: int) -> None:
-    """Undo transaction ``txid``, which dropped ``label``, under the expert's name
-    (:func:`perception.model_sync.undo`), and rerun; a refusal is shown and nothing changes."""
-    try:
-        undo(session.kb(), txid, actor=session.actor(), note=f"bring back {label}",
-             source="expert")  # fmt: skip
-    except (ModelFormatError, KBError, OSError) as exc:
-        st.error(f"Not brought back: {exc}", icon=":material/block:")
-        return
-    session.flash(f"Brought {label} back: transaction {txid} undone.")
-    st.rerun()
-
-
 def forget_section(where: Path, agent: PerceptionAgent) -> None:
     """A category taught by mistake (a typo, a wrong name), dropped on request; and
     one forgotten by mistake, brought back."""
@@ -191,7 +180,36 @@ def forget_section(where: Path, agent: PerceptionAgent) -> None:
         if dropped:
             back = st.selectbox("Forgotten category", list(dropped), index=None, key="cat_back")
             if st.button("Bring back", key="cat_back_button", disabled=back is None):
-                bring_back(where, back, dropped[back])
+                txid = dropped[back]
+                undo_change(
+                    txid, f"bring back {back}", f"Brought {back} back: transaction {txid} undone."
+                )
+
+
+def changes_section(where: Path) -> None:
+    """The transactions that changed this model (teaches, forgets, undos), newest
+    first, and the undo of one, as ``seewhy kb undo`` does."""
+    rows = model_changes(session.kb(), where)
+    if not rows:
+        return
+    with st.expander("Changes to this model (undo one)"):
+        st.dataframe(rows, hide_index=True, width="stretch")
+        txid = st.selectbox("Transaction", [r["tx"] for r in rows], index=None, key="cat_undo")
+        if st.button("Undo", key="cat_undo_button", disabled=txid is None):
+            undo_change(txid, "undone on the Categories page", f"Transaction {txid} undone.")
+
+
+def undo_change(txid: int, note: str, done: str) -> None:
+    """Undo transaction ``txid`` under the expert's name with ``note``, the model
+    following the KB (:func:`perception.model_sync.undo`), and rerun saying ``done``;
+    a refusal is shown and nothing changes."""
+    try:
+        undo(session.kb(), txid, actor=session.actor(), note=note, source="expert")
+    except (ModelFormatError, KBError, OSError) as exc:
+        st.error(f"Not undone: {exc}", icon=":material/block:")
+        return
+    session.flash(done)
+    st.rerun()
 
 
 def asked_before() -> None:
@@ -255,6 +273,7 @@ def render() -> None:
             column_config={"taught_views": "taught views"},
         )
         forget_section(where, agent)
+        changes_section(where)
     path, upload = cloud_inputs("cat")
     left, right = st.columns(2, vertical_alignment="bottom")
     object_id = left.text_input(
