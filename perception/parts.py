@@ -437,8 +437,9 @@ class PartSegmenter:
     @staticmethod
     def saved_labels(directory: str | Path) -> list[tuple[str, str]]:
         """The (category, part) labels of the segmenter saved in ``directory``, in order."""
-        header = json.loads((Path(directory) / "parts.json").read_text())
-        return [(category, part) for category, part, *_ in header["labels"]]
+        with reading_model(directory):
+            header = json.loads((Path(directory) / "parts.json").read_text())
+            return [(category, part) for category, part, *_ in header["labels"]]
 
     def segment(
         self,

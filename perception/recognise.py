@@ -53,6 +53,19 @@ PART_MODEL = "part_model"
 """Predicate of a (category, part) label's segmenter blob (``part:mug/handle``)."""
 
 
+def known_parts(labels: Iterable[tuple[str, str]]) -> dict[str, list[str]]:
+    """Each category of the (category, part) ``labels``, in their order, with its parts."""
+    known: dict[str, list[str]] = {}
+    for category, part in labels:
+        known.setdefault(category, []).append(part)
+    return known
+
+
+def known_text(known: dict[str, list[str]]) -> str:
+    """``{mug: [body, handle], cup: [body]}`` in words: ``mug (body, handle); cup (body)``."""
+    return "; ".join(f"{c} ({', '.join(parts)})" for c, parts in known.items())
+
+
 def part_subject(category: str, part: str) -> str:
     """The KB subject of a (category, part) label's facts: ``part:mug/handle``."""
     return f"part:{category}/{part}"
@@ -433,12 +446,11 @@ class Recogniser:
 
     def known(self) -> dict[str, list[str]]:
         """The categories taught, in teaching order, each with its parts."""
-        categories = dict.fromkeys(c for c, _ in self.segmenter.labels)
-        return {c: self.segmenter.parts_of(c) for c in categories}
+        return known_parts(self.segmenter.labels)
 
     def known_text(self) -> str:
         """:meth:`known` in words: ``mug (body, handle); cup (body)``."""
-        return "; ".join(f"{c} ({', '.join(parts)})" for c, parts in self.known().items())
+        return known_text(self.known())
 
     @classmethod
     def check_target(cls, directory: str | Path) -> None:

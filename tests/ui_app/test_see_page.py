@@ -239,8 +239,12 @@ def test_teaching_a_labelled_cloud_adds_its_category_and_parts(
     cloud = tmp_path / "bowl.pcd"
     write_pcd(cloud, bowl.points, bowl.parts)
     names = ", ".join(bowl.part_names)
+    at = open_page("see")
+    at.text_input(key="see_model").set_value(str(model)).run()
+    assert f"`{model}` knows {Recogniser.load(model, app_kb).known_text()}." in texts(at.caption)
     at = teach_parts(open_page, model, cloud, "bowl", names)
     assert not at.error, texts(at.error)
+    assert f"; bowl ({names})." in texts(at.caption)
     known = "; ".join(f"{c} ({', '.join(p)})" for c, p in Recogniser.load(model, app_kb).known()
                       .items())  # fmt: skip
     assert f"now knows {known}." in texts(at.success)

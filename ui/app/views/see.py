@@ -15,6 +15,7 @@ any time; the first teach of an empty directory creates the model).
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 from pathlib import Path
@@ -23,7 +24,15 @@ import streamlit as st
 
 from kb.errors import KBError, NotFoundError
 from perception.model_files import ModelFormatError
-from perception.recognise import FRAMEWORK, Recogniser, Seen, parts_of_points
+from perception.parts import PartSegmenter
+from perception.recognise import (
+    FRAMEWORK,
+    Recogniser,
+    Seen,
+    known_parts,
+    known_text,
+    parts_of_points,
+)
 from perception.recorded import explain_recorded, recognitions
 from perception.render import recognised
 from ui.app import session
@@ -150,6 +159,11 @@ def teach_section(model: str, path: str, upload) -> None:
             "(PCD or PLY, as `seewhy data synth` writes them): label i is the i-th part "
             "named here. New categories and parts can be taught at any time (§6.4)."
         )
+        where = Path(model).expanduser()
+        if Recogniser.saved_in(where):
+            with contextlib.suppress(ModelFormatError):  # named when it is used
+                labels = PartSegmenter.saved_labels(where)
+                st.caption(f"`{where}` knows {known_text(known_parts(labels))}.")
         left, right = st.columns(2)
         category = left.text_input("Category", key="see_teach_category").strip()
         names = right.text_input("Part names, in label order", key="see_teach_parts",
@@ -161,7 +175,7 @@ def teach_section(model: str, path: str, upload) -> None:
                 return
             cloud = read_chosen(path, upload)
             if cloud is not None:
-                teach_parts(Path(model).expanduser(), category, parts, cloud)
+                teach_parts(where, category, parts, cloud)
 
 
 def recognised_before(facts: list[dict]) -> list[dict]:
