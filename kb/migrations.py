@@ -13,7 +13,10 @@ Versions:
 1. the initial schema: relations name their endpoints by argument name;
 2. integer argument keys (``arguments.arg_key``, ``frameworks.next_key``,
    ``relations.src_key`` / ``dst_key``, see :mod:`kb.schema`), and free-length
-   text for names and actors (PostgreSQL enforced the old ``VARCHAR(n)``).
+   text for names and actors (PostgreSQL enforced the old ``VARCHAR(n)``);
+3. an index on ``facts.predicate``: every save of a perception model reads its
+   facts by predicate (:mod:`perception.model_facts`), which otherwise scans
+   every fact perception ever wrote (``bench/model_save.py``).
 """
 
 from __future__ import annotations
@@ -83,7 +86,12 @@ def _integer_argument_keys(conn: Connection) -> None:
                 run(f"ALTER TABLE {table} ALTER COLUMN {column} TYPE TEXT")
 
 
-MIGRATIONS: list[Callable[[Connection], None]] = [_integer_argument_keys]
+def _facts_by_predicate(conn: Connection) -> None:
+    """Migration 2 → 3: the index on ``facts.predicate``."""
+    _index(s.facts, "ix_facts_predicate").create(conn)
+
+
+MIGRATIONS: list[Callable[[Connection], None]] = [_integer_argument_keys, _facts_by_predicate]
 LATEST = len(MIGRATIONS) + 1
 
 

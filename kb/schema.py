@@ -148,6 +148,7 @@ facts = Table(
     Column("retracted_tx", Integer),
 )
 Index("ix_facts_subject", facts.c.subject)
+Index("ix_facts_predicate", facts.c.predicate)  # a saved model's facts (version 3)
 
 changes = Table(
     "changes",

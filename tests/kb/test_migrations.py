@@ -6,7 +6,7 @@ import sqlite3
 from pathlib import Path
 
 import psycopg
-from sqlalchemy import create_engine, select
+from sqlalchemy import create_engine, inspect, select
 
 from kb import schema as s
 from kb.migrations import LATEST
@@ -55,5 +55,7 @@ def test_version_1_database_upgrades_and_keeps_its_content(kb_url, content):
     engine = create_engine(kb_url)
     with engine.connect() as conn:
         versions = sorted(conn.execute(select(s.schema_version.c.version)).scalars())
+        indexes = {ix["name"] for ix in inspect(conn).get_indexes("facts")}
     engine.dispose()
     assert versions == list(range(1, LATEST + 1))
+    assert {"ix_facts_subject", "ix_facts_predicate"} <= indexes  # versions 1 and 3

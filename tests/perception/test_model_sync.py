@@ -1,6 +1,9 @@
 """The Local-HDP model and the KB in step: ``kb undo`` of a teach or forget takes the
 model directory along; a model's fact is not retracted on its own."""
 
+import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -182,3 +185,15 @@ def test_undoing_the_first_teach_with_a_kb_keeps_what_was_saved_without_it(
     undo(kb, taught, actor="alice")
     assert agrees(kb, where) == before
     assert model_changes(kb, where)[0]["change"] == f"undid {taught}: updated mug"
+
+
+def test_model_save_bench_writes_its_table(tmp_path):
+    """``bench/model_save.py`` end to end on a KB of 300 facts."""
+    bench = Path(__file__).resolve().parents[2] / "bench" / "model_save.py"
+    out = tmp_path / "s.json"
+    args = [sys.executable, str(bench), "--sizes", "300", "--json", str(out)]
+    run = subprocess.run(args, check=True, capture_output=True, text=True)
+    assert "a KB of n perception facts" in run.stdout and " 300 │" in run.stdout
+    (row,) = json.loads(out.read_text()).values()
+    assert set(row) == {"save_ms", "by_predicate_ms", "all_facts_ms"}
+    assert all(value > 0 for value in row.values())
