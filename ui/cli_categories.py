@@ -11,7 +11,8 @@ category with the per-word bound of every category and records
 ``(object, like_category, label)`` in the KB. ``forget LABEL`` drops a category
 taught by mistake (:meth:`perception.agent.PerceptionAgent.forget_saved`) and
 names the ``seewhy kb undo`` that brings it back (:mod:`perception.model_sync`);
-``categories`` lists what a model knows.
+``categories`` lists what a model knows, ``changes`` the transactions that
+changed it.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ from perception.bow import Dictionary
 from perception.features import read_view
 from perception.io import Cloud
 from perception.local_hdp import known_categories
-from perception.model_sync import LOCAL_HDP, forgotten, last_written
+from perception.model_sync import LOCAL_HDP, forgotten, last_written, model_changes
 from perception.render import render_segmentations, word_leaning
 from perception.word_evidence import WordEvidence
 from ui.cli_kb import Actor, require_directory, require_folder, user_errors
@@ -215,10 +216,10 @@ def forget(
     print_undo(txid, f"brings {label} back")
 
 
-def categories(
-    model: ModelDir = Path("perceive-model"),
-    as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead.")] = False,
-) -> None:
+JsonFlag = Annotated[bool, typer.Option("--json", help="Print JSON instead.")]
+
+
+def categories(model: ModelDir = Path("perceive-model"), as_json: JsonFlag = False) -> None:
     """List the categories the model knows: taught views and topics of each."""
     with user_errors():
         if not PerceptionAgent.saved_in(model):
@@ -235,9 +236,29 @@ def categories(
     out.print(table)
 
 
+def changes(
+    model: ModelDir = Path("perceive-model"), kb: KbUrl = None, as_json: JsonFlag = False
+) -> None:
+    """List the KB's transactions that taught, forgot or undid the model's categories,
+    newest first; `seewhy kb undo TX` takes any of them back, the model with it."""
+    with user_errors():
+        if not PerceptionAgent.saved_in(model):  # before the KB is opened (or created)
+            raise FileNotFoundError(f"no perception model in {model}")
+        with KnowledgeBase(kb) as store:
+            rows = model_changes(store, model)
+    if as_json:
+        typer.echo(json.dumps(rows, indent=1))
+        return
+    table = Table("tx", "time", "actor", "change", "note", box=None)
+    for row in rows:
+        table.add_row(*(str(row[key]) for key in ("tx", "time", "actor", "change", "note")))
+    out.print(table if rows else f"no transaction of this KB changed {model}")
+
+
 def register(group: typer.Typer) -> None:
-    """Add ``teach``, ``ask``, ``forget`` and ``categories`` to ``seewhy perceive``."""
+    """Add ``teach``, ``ask``, ``forget``, ``categories`` and ``changes`` to ``seewhy perceive``."""
     group.command("teach")(teach)
     group.command("ask")(ask)
     group.command("forget")(forget)
     group.command("categories")(categories)
+    group.command("changes")(changes)
