@@ -131,7 +131,7 @@ def last_written(kb, kind: SavedKind, directory: str | Path, subjects: list[str]
     """The transaction that last wrote a live blob fact of ``subjects`` in ``directory``
     (of a model of ``kind``): after a teach, the one whose :func:`undo` takes it back."""
     directory = Path(directory).resolve()
-    txids = [f["created_tx"] for f in kb.facts(predicate=kind.predicate, retracted=True)
+    txids = [f["created_tx"] for f in _blob_facts(kb, kind)
              if f["retracted_tx"] is None and f["subject"] in subjects
              and Path(f["object"]).parent == directory]  # fmt: skip
     return max(txids, default=None)

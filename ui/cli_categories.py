@@ -36,7 +36,7 @@ from perception.local_hdp import known_categories
 from perception.model_sync import LOCAL_HDP, forgotten, last_written, model_changes
 from perception.render import render_segmentations, word_leaning
 from perception.word_evidence import WordEvidence
-from ui.cli_kb import Actor, require_directory, require_folder, user_errors
+from ui.cli_kb import Actor, JsonFlag, require_directory, require_folder, user_errors
 from ui.cli_learn import KbUrl
 
 out = Console()
@@ -214,9 +214,6 @@ def forget(
     left = ", ".join(PerceptionAgent.load(model).learner.views) or "no category"
     out.print(f"forgot {label} ({_views(views)}); the model in {model} knows {left}")
     print_undo(txid, f"brings {label} back")
-
-
-JsonFlag = Annotated[bool, typer.Option("--json", help="Print JSON instead.")]
 
 
 def categories(model: ModelDir = Path("perceive-model"), as_json: JsonFlag = False) -> None:
