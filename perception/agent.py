@@ -66,12 +66,19 @@ def _record_earlier(kb, directory: Path, actor: str | None) -> None:
     no fact of (the agent was saved before without this KB), in a transaction of
     their own: an undo of the save that follows then takes the model back to them,
     not to nothing. A category whose facts another model saved later holds (the
-    same name in two models of one KB: the last save holds them) is left to it."""
+    same name in two models of one KB: the last save holds them) is left to it, and
+    so is one whose blob a retracted fact of ``kb`` names: the KB dropped it (an
+    undo of its first teach, which the save follows), so it was not saved without."""
     if not PerceptionAgent.saved_in(directory):
         return
-    recorded = {f["subject"] for f in kb.facts(predicate=MODEL_FACTS[0])}
-    blobs = {label: name for label, name in saved_categories(directory).items()
-             if f"category:{label}" not in recorded}  # fmt: skip
+    facts = kb.facts(predicate=MODEL_FACTS[0], retracted=True)
+    recorded = {f["subject"] for f in facts if f["retracted_tx"] is None}
+    named = {f["object"] for f in facts}
+    blobs = {
+        label: name
+        for label, name in saved_categories(directory).items()
+        if f"category:{label}" not in recorded and str(directory / name) not in named
+    }
     if not blobs:
         return
     views = {}

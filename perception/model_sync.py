@@ -27,7 +27,9 @@ would go while the model still has the piece. A category is forgotten with
 ``seewhy perceive forget``, a teach taken back with ``seewhy kb undo``: the
 transaction to give it is the one that last wrote the piece
 (:func:`last_written`), dropped it (:func:`forgotten`), or any of a Local-HDP
-model's changes (:func:`model_changes`).
+model's changes (:func:`model_changes`). The blobs of earlier states are removed
+with :func:`perception.model_prune.prune`, after which the undos that needed them are
+refused.
 """
 
 from __future__ import annotations
@@ -52,9 +54,11 @@ class SavedKind:
     """A kind of saved model whose pieces' blobs the KB names."""
 
     predicate: str
+    pattern: str
+    """The glob of its blobs' file names."""
     saved_in: Callable[[Path], bool]
-    subjects: Callable[[Path], list[str]]
-    """The subjects of the pieces saved in a directory, in their order."""
+    pieces: Callable[[Path], dict[str, str]]
+    """Subject → blob file name of the pieces saved in a directory, in their order."""
     follow: Callable[[Path, dict[str, str], object], None]
     """Point a directory at ``{subject: blob file name}`` (under its lock)."""
 
@@ -72,14 +76,16 @@ def _follow_segmenter(directory: Path, blobs: dict[str, str], kb) -> None:
 
 LOCAL_HDP = SavedKind(
     MODEL_FACTS[0],
+    "category_*.npz",
     PerceptionAgent.saved_in,
-    lambda d: [f"category:{label}" for label in saved_categories(d)],
+    lambda d: {f"category:{label}": name for label, name in saved_categories(d).items()},
     _follow_agent,
 )
 SEGMENTER = SavedKind(
     PART_MODEL,
+    "parts_*.npz",
     Recogniser.saved_in,
-    lambda d: [part_subject(*label) for label in PartSegmenter.saved_labels(d)],
+    lambda d: {part_subject(*label): name for label, name in PartSegmenter.saved_labels(d).items()},
     _follow_segmenter,
 )
 KINDS = (LOCAL_HDP, SEGMENTER)
@@ -91,11 +97,11 @@ def undo(kb, txid: int, **meta) -> int:
     returns the new transaction's id."""
     with ExitStack() as held:
         for kind in KINDS:
-            for directory in _touched(kind, _blob_facts(kb, kind), txid):
+            for directory in _touched(kind, blob_facts(kb, kind), txid):
                 held.enter_context(model_files.updating(directory))
         after = []
         for kind in KINDS:
-            facts = _blob_facts(kb, kind)  # again, now that no teacher can save
+            facts = blob_facts(kb, kind)  # again, now that no teacher can save
             after += [(kind, d, _named_after_undo(kind, facts, txid, d))
                       for d in _touched(kind, facts, txid)]  # fmt: skip
         for _, directory, blobs in after:
@@ -103,7 +109,8 @@ def undo(kb, txid: int, **meta) -> int:
                 if not (directory / name).is_file():
                     raise IntegrityError(
                         f"undoing transaction {txid} brings back {subject} of {directory}, "
-                        f"but its model {directory / name} is gone"
+                        f"but its model {directory / name} is gone (`seewhy kb prune` "
+                        "removes earlier states, and so does a save without this KB)"
                     )
         new = kb.undo(txid, **meta)
         for kind, directory, blobs in after:
@@ -131,7 +138,7 @@ def last_written(kb, kind: SavedKind, directory: str | Path, subjects: list[str]
     """The transaction that last wrote a live blob fact of ``subjects`` in ``directory``
     (of a model of ``kind``): after a teach, the one whose :func:`undo` takes it back."""
     directory = Path(directory).resolve()
-    txids = [f["created_tx"] for f in _blob_facts(kb, kind)
+    txids = [f["created_tx"] for f in blob_facts(kb, kind)
              if f["retracted_tx"] is None and f["subject"] in subjects
              and Path(f["object"]).parent == directory]  # fmt: skip
     return max(txids, default=None)
@@ -143,7 +150,7 @@ def model_changes(kb, directory: str | Path) -> list[dict]:
     model it wrote and those it dropped, and which transaction it undid) and
     ``note``; any of them can be undone (:func:`undo`)."""
     directory = Path(directory).resolve()
-    facts = [f for f in _blob_facts(kb, LOCAL_HDP) if Path(f["object"]).parent == directory]
+    facts = [f for f in blob_facts(kb, LOCAL_HDP) if Path(f["object"]).parent == directory]
     wrote: dict[int, list[str]] = defaultdict(list)
     dropped: dict[int, list[str]] = defaultdict(list)
     for f in facts:
@@ -176,10 +183,10 @@ def forgotten(kb, directory: str | Path) -> dict[str, int]:
     category's facts to another model saved with the same KB dropped nothing of
     this one."""
     directory = Path(directory).resolve()
-    every = _blob_facts(kb, LOCAL_HDP)
+    every = blob_facts(kb, LOCAL_HDP)
     replaced = {(f["subject"], f["created_tx"]) for f in every}
     facts = [f for f in every if Path(f["object"]).parent == directory]
-    present = set(LOCAL_HDP.subjects(directory))
+    present = set(LOCAL_HDP.pieces(directory))
     present |= {f["subject"] for f in facts if f["retracted_tx"] is None}
     dropped: dict[str, int] = {}
     for f in facts:
@@ -189,7 +196,8 @@ def forgotten(kb, directory: str | Path) -> dict[str, int]:
     return dropped
 
 
-def _blob_facts(kb, kind: SavedKind) -> list[dict]:
+def blob_facts(kb, kind: SavedKind) -> list[dict]:
+    """Every fact of ``kb``, live or retracted, that names a blob of a ``kind`` model."""
     return kb.facts(predicate=kind.predicate, retracted=True)
 
 
@@ -212,5 +220,5 @@ def _named_after_undo(
         live = f["retracted_tx"] is None and f["created_tx"] != txid
         if path.parent == directory and (live or f["retracted_tx"] == txid):
             blobs[f["subject"]] = path.name
-    rank = {subject: i for i, subject in enumerate(kind.subjects(directory))}
+    rank = {subject: i for i, subject in enumerate(kind.pieces(directory))}
     return dict(sorted(blobs.items(), key=lambda kv: rank.get(kv[0], len(rank))))

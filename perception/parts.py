@@ -414,6 +414,7 @@ class PartSegmenter:
         directory = Path(directory)
         if not (directory / "parts.json").is_file():
             raise FileNotFoundError(f"{directory} holds no saved part segmenter (no parts.json)")
+        names = list(cls.saved_labels(directory).values()) if blobs is None else blobs
         with reading_model(directory):
             header = json.loads((directory / "parts.json").read_text())
             out = cls(
@@ -425,9 +426,7 @@ class PartSegmenter:
                 header.get("corpus_average", False),
                 header.get("score", "bound"),
             )
-            if blobs is None and any(len(row) < 4 for row in header["labels"]):
-                raise ModelFormatError(directory, "saved by an earlier seewhy; train it again")
-            for name in [row[3] for row in header["labels"]] if blobs is None else blobs:
+            for name in names:
                 with np.load(directory / name) as blob:
                     label = (str(blob["category"]), str(blob["part"]))
                     out._model(label).load_state(dict(blob))
@@ -435,11 +434,14 @@ class PartSegmenter:
             return out
 
     @staticmethod
-    def saved_labels(directory: str | Path) -> list[tuple[str, str]]:
-        """The (category, part) labels of the segmenter saved in ``directory``, in order."""
+    def saved_labels(directory: str | Path) -> dict[tuple[str, str], str]:
+        """(category, part) label → blob file name of the segmenter saved in
+        ``directory``, in order."""
         with reading_model(directory):
             header = json.loads((Path(directory) / "parts.json").read_text())
-            return [(category, part) for category, part, *_ in header["labels"]]
+            if any(len(row) < 4 for row in header["labels"]):
+                raise ModelFormatError(directory, "saved by an earlier seewhy; train it again")
+            return {(category, part): name for category, part, _, name in header["labels"]}
 
     def segment(
         self,

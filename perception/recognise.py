@@ -487,7 +487,9 @@ class Recogniser:
         any time). With no segmenter in ``directory`` yet, a new recogniser is
         taught, unless ``kb`` already holds one's AABL: that pair is refused
         (:class:`FileExistsError`) rather than the KB's AABL replaced by one that
-        knows this category only. All of it runs under
+        knows this category only. A segmenter that knows no label (its teaches
+        were undone, which leaves no AABL either) is taught afresh, keeping its
+        settings. All of it runs under
         :func:`perception.model_files.updating`. Returns the recogniser as saved."""
         category = category.strip()
         if not category:
@@ -498,10 +500,13 @@ class Recogniser:
                 try:
                     recogniser = cls.load(directory, kb)
                 except NotFoundError:
-                    raise NotFoundError(
-                        f"{directory} holds a part segmenter, but the KB has no {FRAMEWORK} "
-                        "(its AABL); teach with the KB it was saved with"
-                    ) from None
+                    if not PartSegmenter.saved_labels(directory):  # every teach undone
+                        recogniser = cls(PartSegmenter.load(directory))
+                    else:
+                        raise NotFoundError(
+                            f"{directory} holds a part segmenter, but the KB has no "
+                            f"{FRAMEWORK} (its AABL); teach with the KB it was saved with"
+                        ) from None
             elif _holds_aabl(kb):
                 raise FileExistsError(
                     f"the KB already holds a part recogniser's AABL ({FRAMEWORK}), but "

@@ -142,6 +142,12 @@ def ask(
                 f"`seewhy perceive teach LABEL CLOUD… --model {model}`"
             )
         agent = PerceptionAgent.load(model)
+        if not agent.learner.views:  # every category forgotten, or every teach undone
+            raise typer.BadParameter(
+                f"the model in {model} knows no category; teach one with "
+                f"`seewhy perceive teach LABEL CLOUD… --model {model}`",
+                param_hint="--model",
+            )
         answers = [
             (path, *agent.explained(cloud.points, cloud.normals))
             for path, cloud in tracked(views, "asking")
@@ -236,8 +242,11 @@ def categories(model: ModelDir = Path("perceive-model"), as_json: JsonFlag = Fal
 def changes(
     model: ModelDir = Path("perceive-model"), kb: KbUrl = None, as_json: JsonFlag = False
 ) -> None:
-    """List the KB's transactions that taught, forgot or undid the model's categories,
-    newest first; `seewhy kb undo TX` takes any of them back, the model with it."""
+    """List the KB's transactions that taught, forgot or undid the model's categories.
+
+    Newest first; `seewhy kb undo TX` takes any of them back, the model
+    with it, and `seewhy kb prune` removes the files of the earlier states
+    those undos need."""
     with user_errors():
         if not PerceptionAgent.saved_in(model):  # before the KB is opened (or created)
             raise FileNotFoundError(f"no perception model in {model}")

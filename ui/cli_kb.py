@@ -365,3 +365,61 @@ def undo(
     with user_errors(), open_kb(kb) as store:
         new = undo_with_models(store, txid, actor=actor, note=note)
         out.print(f"undid transaction {txid} (revision {new})")
+
+
+@app.command("prune")
+def prune(
+    models: Annotated[
+        list[Path], typer.Argument(help="Saved model directories (perceive or see models).")
+    ],
+    kb: KbUrl = None,
+    older_than: Annotated[
+        float | None,
+        typer.Option(
+            "--older-than", min=0, help="Keep what was replaced less than this many days ago."
+        ),
+    ] = None,
+    dry_run: Annotated[bool, typer.Option("--dry-run", help="Only list what would go.")] = False,
+    as_json: JsonFlag = False,
+) -> None:
+    """Remove the files of the models' earlier states, kept for `kb undo`.
+
+    The models answer as before and the KB is unchanged; undoing a
+    transaction that replaced a removed state is refused from then on.
+    Files that no fact of this KB names are removed too."""
+    from datetime import UTC, datetime, timedelta
+
+    from perception.model_prune import prune as prune_model  # numpy & co. only here
+    from perception.model_sync import KINDS
+
+    with user_errors():
+        for model in models:  # before the KB is opened (or created)
+            if not any(kind.saved_in(model) for kind in KINDS):
+                raise FileNotFoundError(f"{model} holds no saved perception model or segmenter")
+        before = None if older_than is None else datetime.now(UTC) - timedelta(days=older_than)
+        with open_kb(kb) as store:
+            done = [prune_model(store, model, before, dry_run) for model in models]
+    if as_json:
+        typer.echo(json.dumps([pruning.to_dict() for pruning in done], indent=1))
+        return
+    for pruning in done:
+        _print_pruning(pruning, dry_run)
+
+
+def _print_pruning(pruning, dry_run: bool) -> None:
+    verb = "would remove" if dry_run else "removed"
+    out.print(
+        f"{pruning.directory}: {verb} {len(pruning.removed)} file(s), "
+        f"{pruning.size / 1024:.0f} KiB; kept {pruning.kept}"
+    )
+    if not pruning.removed:
+        return
+    table = Table("file", "KiB", "earlier state of", "undo refused for", box=None)
+    for blob in pruning.removed:
+        pieces = ", ".join(blob.subjects) or "(no fact of this KB)"
+        table.add_row(blob.path.name, f"{blob.size / 1024:.0f}", pieces,
+                      " ".join(map(str, blob.undoes)))  # fmt: skip
+    out.print(table)
+    if pruning.undoes:
+        txids = ", ".join(map(str, pruning.undoes))
+        out.print(f"`seewhy kb undo` of transaction(s) {txids} can no longer take the model back")

@@ -44,9 +44,11 @@ def synth(
         ),
     ] = False,
 ) -> None:
-    """Write labelled partial views (or, with ``--complete``, whole models, with
-    their surface normals): DIR/<category>/<instance>_<view>.<fmt> with a
-    per-point ``label`` field (part index) and DIR/parts.json (part names)."""
+    """Write labelled synthetic clouds of household objects, with their part names.
+
+    Partial views (or, with --complete, whole models with their surface normals):
+    DIR/<category>/<instance>_<view>.<fmt> with a per-point `label` field (the
+    part's index) and DIR/parts.json (each category's part names)."""
     if fmt not in ("pcd", "ply"):
         raise typer.BadParameter("--format must be pcd or ply")
     require_folder(out_dir, "--out")

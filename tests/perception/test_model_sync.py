@@ -6,31 +6,22 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
+from typer.testing import CliRunner
 
 from kb.errors import IntegrityError
-from kb.store import KnowledgeBase
 from perception.agent import MODEL_FACTS, PerceptionAgent
-from perception.bow import build_dictionary
-from perception.features import view_spin_images
 from perception.model_sync import forgotten, model_changes, retract_fact, undo
+from perception.parts import PartSegmenter
+from perception.recognise import Recogniser
 from perception.synthetic import generate_dataset
+from ui.cli import app
 
 
 @pytest.fixture(scope="module")
 def views():
     return generate_dataset(["mug", "bottle", "plate"], per_category=2, views=2, seed=11)
-
-
-@pytest.fixture(scope="module")
-def dictionary(views):
-    return build_dictionary([view_spin_images(v.points) for v in views], 30, seed=0)
-
-
-@pytest.fixture
-def kb(tmp_path):
-    with KnowledgeBase(f"sqlite:///{tmp_path / 'kb.db'}") as store:
-        yield store
 
 
 def of(views, category):
@@ -103,8 +94,12 @@ def test_undoing_a_teach_takes_the_category_back_to_its_views(tmp_path, views, k
     undo(kb, more)
     assert agrees(kb, where) == {"mug": 2, "plate": 4}
     assert PerceptionAgent.load(where).answer(probe).scores == before
-    undo(kb, first)  # plate's first teach: the category goes
+    count = len(kb.transactions())
+    undone = undo(kb, first)  # plate's first teach: the category goes
     assert agrees(kb, where) == {"mug": 2}
+    # the model follows without a transaction of its own (none records plate again)
+    assert len(kb.transactions()) == count + 1
+    assert model_changes(kb, where)[0]["tx"] == undone
 
 
 def test_an_undo_whose_model_is_gone_is_refused_and_changes_nothing(
@@ -197,3 +192,35 @@ def test_model_save_bench_writes_its_table(tmp_path):
     (row,) = json.loads(out.read_text()).values()
     assert set(row) == {"save_ms", "by_predicate_ms", "all_facts_ms"}
     assert all(value > 0 for value in row.values())
+
+
+def test_a_model_left_with_no_category_is_refused_by_ask_and_taught_again(
+    tmp_path, views, kb, dictionary
+):
+    where = tmp_path / "model"
+    first = teach(where, views, "mug", kb, dictionary)
+    undo(kb, first)
+    assert agrees(kb, where) == {}
+    cloud = tmp_path / "mug.xyz"
+    np.savetxt(cloud, views[0].points)
+    count = len(kb.facts())
+    args = ["perceive", "ask", str(cloud), "--model", str(where), "--kb", kb.url]
+    res = CliRunner().invoke(app, args)
+    assert res.exit_code == 2, res.output
+    assert "knows no category" in " ".join(res.output.replace("│", " ").split())
+    assert len(kb.facts()) == count  # nothing recorded
+    teach(where, views, "mug", kb, dictionary)
+    assert agrees(kb, where) == {"mug": 4}
+
+
+def test_a_segmenter_whose_every_teach_was_undone_is_taught_afresh(tmp_path, kb):
+    where = tmp_path / "see-model"
+    mugs = generate_dataset(["mug"], per_category=2, views=1, seed=3)
+    labelled = [(v.points, [v.part_names[i] for i in v.parts], None) for v in mugs]
+    taught = Recogniser.teach_saved(where, kb, "mug", labelled)
+    scores = taught.see(mugs[0].points).scores
+    undo(kb, kb.transactions()[-1].txid)
+    assert PartSegmenter.saved_labels(where) == {}
+    Recogniser.teach_saved(where, kb, "mug", labelled)  # not "the KB has no see:aabl"
+    again = Recogniser.load(where, kb)
+    assert list(again.known()) == ["mug"] and again.see(mugs[0].points).scores == scores

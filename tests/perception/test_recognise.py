@@ -335,7 +335,8 @@ def test_see_teach_learns_labelled_files_category_by_category(tmp_path) -> None:
     assert "holds other files, not a part segmenter" in " ".join(res.output.split())
     res = runner.invoke(app, ["see-teach", *map(str, mugs), "--model", str(model), "--kb", kb])
     assert res.exit_code == 0, res.output
-    assert "taught mug from 2 clouds" in res.output and "mug (body, handle)" in res.output
+    said = " ".join(res.output.split())  # the console wraps long paths
+    assert "taught mug from 2 clouds" in said and "mug (body, handle)" in said
     held_out = syn / "bottle" / "002_00.pcd"
     mug_only = _recognised_scores(model, kb, held_out)
     bottles = []

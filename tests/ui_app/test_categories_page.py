@@ -246,3 +246,29 @@ def test_one_unreadable_upload_teaches_none_of_them(
     assert "Type their category first." in texts(at.warning)
     assert {p.name: p.read_bytes() for p in model.iterdir()} == saved
     assert len(app_kb.transactions()) == before
+
+
+def test_the_earlier_states_kept_for_undo_are_removed_on_request(
+    open_page, app_kb: KnowledgeBase, model: Path
+) -> None:
+    """As ``seewhy kb prune``: the file of bowl's state before the teach goes, the
+    model answers as before, and the undo that needed it is refused."""
+    bowl = read_view(GOOD / "bowl.pcd")
+    PerceptionAgent.teach_saved(model, "bowl", [(bowl.points, bowl.normals)], app_kb)
+    taught = app_kb.transactions()[-1].txid
+    views = PerceptionAgent.load(model).learner.views
+    at = open_page("categories", {ACTOR_KEY: "dr-disk"})
+    at.text_input(key="cat_model").set_value(str(model)).run()
+    assert f"that undoing transaction(s) {taught} would bring back" in texts(at.caption)
+    at.number_input(key="cat_prune_days").set_value(1.0).run()  # bowl was taught just now
+    assert "No earlier state of a category is kept" in texts(at.caption)
+    assert "cat_prune_button" not in [b.key for b in at.button]
+    at.number_input(key="cat_prune_days").set_value(0.0).run()
+    at.button(key="cat_prune_button").click().run()
+    assert not at.exception and not at.error, texts(at.error)
+    assert texts(at.success).startswith("Removed 1 file(s)")
+    assert PerceptionAgent.load(model).learner.views == views
+    at.selectbox(key="cat_undo").set_value(taught).run()
+    at.button(key="cat_undo_button").click().run()
+    assert texts(at.error).startswith(f"Not undone: undoing transaction {taught} brings back")
+    assert PerceptionAgent.load(model).learner.views == views

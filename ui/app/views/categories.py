@@ -17,12 +17,14 @@ new directory builds its dictionary from synthetic views
 category taught by mistake, as ``seewhy perceive forget``; *Bring back* undoes
 a forget, and *Changes to this model* lists the transactions that changed its
 categories and undoes any one, as ``seewhy kb undo`` does
-(:mod:`perception.model_sync`).
+(:mod:`perception.model_sync`), and removes the files of earlier states that
+those undos keep, as ``seewhy kb prune`` (:mod:`perception.model_prune`).
 """
 
 from __future__ import annotations
 
 import os
+from datetime import UTC, datetime, timedelta
 from pathlib import Path
 
 import streamlit as st
@@ -31,6 +33,7 @@ from kb.errors import KBError
 from perception.agent import Answer, PerceptionAgent
 from perception.local_hdp import known_categories
 from perception.model_files import ModelFormatError
+from perception.model_prune import prune
 from perception.model_sync import forgotten, model_changes, undo
 from perception.recorded import explain_recorded, local_hdp_answers
 from perception.render import word_leaning
@@ -197,6 +200,32 @@ def changes_section(where: Path) -> None:
         txid = st.selectbox("Transaction", [r["tx"] for r in rows], index=None, key="cat_undo")
         if st.button("Undo", key="cat_undo_button", disabled=txid is None):
             undo_change(txid, "undone on the Categories page", f"Transaction {txid} undone.")
+        earlier_states(where)
+
+
+def earlier_states(where: Path) -> None:
+    """How much disk the undo history takes, and its removal, as ``seewhy kb prune``
+    does (:func:`perception.model_prune.prune`)."""
+    days = st.number_input("Keep the states replaced in the last … days", min_value=0.0,
+                           value=0.0, step=1.0, key="cat_prune_days")  # fmt: skip
+    before = datetime.now(UTC) - timedelta(days=days)
+    pending = prune(session.kb(), where, before, dry_run=True)
+    if not pending.removed:
+        st.caption("No earlier state of a category is kept on disk for these undos.")
+        return
+    txids = ", ".join(map(str, pending.undoes))
+    st.caption(
+        f"{len(pending.removed)} file(s), {pending.size / 1024:.0f} KiB, hold earlier states "
+        f"that undoing transaction(s) {txids} would bring back."
+    )
+    if st.button("Remove them", key="cat_prune_button"):
+        done = prune(session.kb(), where, before)
+        session.flash(
+            f"Removed {len(done.removed)} file(s), {done.size / 1024:.0f} KiB: undoing "
+            f"transaction(s) {', '.join(map(str, done.undoes))} can no longer take the "
+            "model back. It answers as before."
+        )
+        st.rerun()
 
 
 def undo_change(txid: int, note: str, done: str) -> None:
