@@ -41,11 +41,14 @@ class DescriptorConfig:
 def read_view(path: str | Path, config: DescriptorConfig = DescriptorConfig()) -> Cloud:
     """:func:`perception.io.read_cloud`, refusing a cloud too small to describe: each
     point's normal is fitted to its ``config.normal_k`` nearest neighbours, so a
-    view needs at least ``normal_k + 1`` points (:class:`CloudFormatError`)."""
+    view needs at least ``normal_k + 1`` points, and they must not all lie at one
+    place, which has no extent to size the descriptors by (:class:`CloudFormatError`)."""
     cloud = read_cloud(path)
     if len(cloud) <= config.normal_k:
         need = config.normal_k + 1
         raise CloudFormatError(path, f"{len(cloud)} points; a view needs at least {need}")
+    if not np.ptp(cloud.points, axis=0).any():
+        raise CloudFormatError(path, f"all {len(cloud)} points are at one place")
     return cloud
 
 

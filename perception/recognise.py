@@ -73,8 +73,11 @@ def part_subject(category: str, part: str) -> str:
 
 def cleanup(points: np.ndarray, seg: Segmentation, k: int = 8, weight: float = 2.0) -> Segmentation:
     """SDT-BP (dynamic B_conf) with a Potts cost ``weight``·[f_p ≠ f_q] on the
-    k-NN graph of the keypoints; data cost = best log-likelihood − log-likelihood."""
+    k-NN graph of the keypoints; data cost = best log-likelihood − log-likelihood.
+    A single keypoint has no neighbour to agree with and is left as it is."""
     keys = points[seg.keypoints]
+    if len(keys) < 2:
+        return seg
     data = seg.loglik.max(axis=1, keepdims=True) - seg.loglik
     graph = knn_graph(keys, min(k, len(keys) - 1))
     labels = belief_propagation(data, graph, cost="potts", weight=weight, pruning="dynamic").labels

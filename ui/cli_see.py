@@ -130,13 +130,15 @@ def _category_and_parts(
         return category, names
     if not synthesised:
         where = f" (there is no {listing})" if listing else ""
-        raise typer.BadParameter(f"give the part names in label order{where}", "--parts")
+        raise typer.BadParameter(f"give the part names in label order{where}", param_hint="--parts")
     try:
         names = json.loads(listing.read_text()).get(category)
     except (json.JSONDecodeError, AttributeError) as exc:
-        raise typer.BadParameter(f"{listing} is not a parts listing: {exc}", "--parts") from None
+        raise typer.BadParameter(
+            f"{listing} is not a parts listing: {exc}", param_hint="--parts"
+        ) from None
     if not names:
-        raise typer.BadParameter(f"{listing} lists no parts of {category!r}", "--parts")
+        raise typer.BadParameter(f"{listing} lists no parts of {category!r}", param_hint="--parts")
     return category, [str(n) for n in names]
 
 

@@ -365,6 +365,17 @@ def test_perceive_bad_input_is_refused_with_nothing_written(tmp_path, good_dir):
     text = " ".join(res.output.split())
     assert res.exit_code == 2 and "tiny.xyz: 3 points; a view needs at least 13" in text, text
     assert not (tmp_path / "model").exists() and not (tmp_path / "kb.db").exists()
+    dot = tmp_path / "dot.xyz"
+    dot.write_text("0.5 0.5 0.5\n" * 40)  # no extent: every descriptor would be undefined
+    for command in (
+        ["perceive", "teach", "mug"],
+        ["see"],
+        ["see-teach", "--category", "mug", "--parts", "body"],
+    ):
+        res = runner.invoke(app, [*command, str(dot), *common])
+        text = " ".join(res.output.split())
+        assert res.exit_code == 2 and "dot.xyz: all 40 points are at one place" in text, text
+    assert not (tmp_path / "model").exists() and not (tmp_path / "kb.db").exists()
     res = runner.invoke(app, ["perceive", "ask", str(good_dir / "bowl.pcd"), *common])
     text = " ".join(res.output.split())
     assert res.exit_code == 2 and "no perception model in" in text and "perceive teach" in text

@@ -108,6 +108,8 @@ def test_potts_cleanup_relabels_an_isolated_point() -> None:
     assert seg.keypoint_labels[15] == 1
     cleaned = cleanup(pts, seg, k=4, weight=2.0)
     assert (cleaned.keypoint_labels == 0).all()
+    alone = _segmentation([1], ll[15:16])  # one keypoint: no neighbour, nothing to clean
+    assert cleanup(pts[:1], alone) is alone
 
 
 @pytest.fixture(scope="module")
@@ -398,6 +400,18 @@ def test_see_teach_refuses_bad_labels_and_mismatched_models_changing_nothing(tmp
     res = runner.invoke(app, ["see-teach", str(tmp_path / "mug.pcd"), "--parts", "body"]
                         + ["--model", str(model), "--kb", kb])  # fmt: skip
     assert res.exit_code == 2 and "give the clouds' category" in " ".join(res.output.split())
+    res = runner.invoke(app, [*teach, "--model", str(model), "--kb", kb])  # no --parts
+    text = " ".join(res.output.replace("│", " ").split())
+    assert res.exit_code == 2 and "Invalid value for --parts: give the part names" in text, text
+    (tmp_path / "syn" / "mug").mkdir(parents=True)
+    write_pcd(tmp_path / "syn" / "mug" / "a.pcd", view.points, view.parts)
+    for listing, problem in (("[1, 2]", "is not a parts listing"), ('{"cup": ["body"]}',
+                             "lists no parts of 'mug'")):  # fmt: skip
+        (tmp_path / "syn" / "parts.json").write_text(listing)
+        res = runner.invoke(app, ["see-teach", str(tmp_path / "syn" / "mug" / "a.pcd")]
+                            + ["--model", str(model), "--kb", kb])  # fmt: skip
+        text = " ".join(res.output.replace("│", " ").split())
+        assert res.exit_code == 2 and problem in text, text
     fresh = tmp_path / "fresh"
     res = runner.invoke(app, [*teach, "--parts", "body,handle", "--model", str(fresh), "--kb", kb])
     text = " ".join(res.output.split())
