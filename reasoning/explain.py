@@ -164,10 +164,15 @@ def _text_refutation(node: Node, depth: int, lines: list[str]) -> None:
         x, y = node["conflict"]
         lines.append(f"{pad}{{{members}}}: conflict, {x} attacks {y}")
         return
-    what = "attacks the set" if node["rule"] == "defend" else "must be in or attacked"
-    lines.append(
-        f"{pad}{{{members}}}: {node['pivot']} {what}; try each of {', '.join(node['branches'])}"
-    )
+    defend = node["rule"] == "defend"
+    what = "attacks the set" if defend else "must be in or attacked"
+    if node["branches"]:
+        then = f"try each of {', '.join(node['branches'])}"
+    elif defend:
+        then = f"no argument attacks {node['pivot']}, so nothing defends the set"
+    else:
+        then = "no argument can be added to settle it"
+    lines.append(f"{pad}{{{members}}}: {node['pivot']} {what}; {then}")
     for child in node["branches"].values():
         _text_refutation(child, depth + 1, lines)
 

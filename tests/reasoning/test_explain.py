@@ -108,6 +108,18 @@ def test_refutation_of_odd_cycle() -> None:
     rejects(af, tamper(explain(af, "a", "PR"), refutation={"set": ["a"], "conflict": ["a", "a"]}))
 
 
+def test_an_attack_nothing_answers_is_said_in_words() -> None:
+    """a → b: {b} is attacked by a, which nothing attacks; the text says so instead of
+    listing no branch to try."""
+    af = AF(["a", "b"], [("a", "b")])
+    e = explain(af, "b", "PR")
+    verify(af, e)
+    assert e.refutation == {"set": ["b"], "rule": "defend", "pivot": "a", "branches": {}}
+    assert "{b}: a attacks the set; no argument attacks a, so nothing defends the set" in (
+        e.to_text()
+    )
+
+
 def test_stable_cover_rule() -> None:
     """a ↔ b, b → c, c → c: {a} is admissible but no stable set exists (c is uncovered)."""
     af = AF(["a", "b", "c"], [("a", "b"), ("b", "a"), ("b", "c"), ("c", "c")])
