@@ -13,8 +13,8 @@ the instance's combinations that were pruned (marked) for supporting more than
 one behaviour.
 
 Both: the instance's feature values that the learner never met while learning
-(``unseen``), which no argument can use; an instance made only of them gets the
-second guess.
+(``unseen``), which no argument can use, with what it did meet (``hints``); an
+instance made only of them gets the second guess.
 """
 
 from __future__ import annotations
@@ -44,6 +44,8 @@ class PredictionExplanation:
     outweighed: list[dict[str, Any]] = field(default_factory=list)
     scores: dict[str, float] = field(default_factory=dict)
     unseen: list[str] = field(default_factory=list)
+    hints: list[str] = field(default_factory=list)
+    """For unseen values and an empty instance: what the learner did learn from."""
 
     def to_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
@@ -67,6 +69,7 @@ class PredictionExplanation:
         if self.unseen:
             unseen = ", ".join(self.unseen)
             lines.append(f"  never seen while learning (no argument uses them): {unseen}")
+        lines += [f"    {hint}" for hint in self.hints]
         return "\n".join(lines)
 
 
@@ -129,8 +132,25 @@ def _aabl(learner: AABL, x: Instance) -> PredictionExplanation:
     )
 
 
+def _hints(learner: ABL | AABL, x: Instance, unseen: list[str]) -> list[str]:
+    """What the learner met while learning, for each unseen value's feature (its
+    values, or the features if it never met this one) and for an empty instance."""
+    values: dict[str, list[str]] = {}
+    for name in learner.vocab.items:
+        feature, _, value = name.partition("=")
+        values.setdefault(feature, []).append(value)
+    features = ", ".join(sorted(values)) or "nothing yet"
+    hints = [] if x else [f"no feature value given; it learned from {features}"]
+    for feature in dict.fromkeys(name.partition("=")[0] for name in unseen):
+        if feature in values:
+            hints.append(f"{feature} took {', '.join(sorted(values[feature]))} while learning")
+        else:
+            hints.append(f"it met no feature {feature}; it learned from {features}")
+    return hints
+
+
 def explain_prediction(learner: ABL | AABL, x: Instance) -> PredictionExplanation:
     """Why ``learner`` predicts what it does for ``x`` (see the module docstring)."""
     unseen = [i for i in items_of(x) if i not in learner.vocab.bit]
     explanation = _abl(learner, x) if isinstance(learner, ABL) else _aabl(learner, x)
-    return replace(explanation, unseen=unseen)
+    return replace(explanation, unseen=unseen, hints=_hints(learner, x, unseen))

@@ -28,6 +28,13 @@ def test_values_never_met_are_named_and_change_nothing(make):
     assert marked.unseen == ["colour=green"]
     assert "never seen while learning (no argument uses them): colour=green" in marked.to_text()
     assert marked.to_dict()["unseen"] == ["colour=green"]
+    assert marked.hints == ["it met no feature colour; it learned from shape, size"]
+    odd = explain_prediction(learner, {"shape": "oval", "size": "small"})
+    assert odd.hints == ["shape took round, square while learning"]
+    assert "    shape took round, square while learning" in odd.to_text()
+    empty = explain_prediction(learner, {})
+    assert empty.hints == ["no feature value given; it learned from shape, size"]
+    assert plain.hints == []
     # an unseen value is left out, not learned: the same answer and reasons as without it
     assert (marked.prediction, marked.fired) == (plain.prediction, plain.fired)
     assert explain_prediction(learner, with_unknown).unseen == ["colour=green"]
