@@ -272,3 +272,16 @@ def test_the_earlier_states_kept_for_undo_are_removed_on_request(
     at.button(key="cat_undo_button").click().run()
     assert texts(at.error).startswith(f"Not undone: undoing transaction {taught} brings back")
     assert PerceptionAgent.load(model).learner.views == views
+
+
+def test_a_home_of_no_user_is_a_directory_not_found(open_page, app_kb: KnowledgeBase) -> None:
+    """``~nobody/…`` cannot be expanded: it is taken as typed, on both pages."""
+    at = open_page("categories")
+    at.text_input(key="cat_model").set_value("~no-such-user-here/model").run()
+    assert not at.exception and "No model in `~no-such-user-here/model` yet" in texts(at.caption)
+    at = open_page("see")
+    at.text_input(key="see_model").set_value("~no-such-user-here/model")
+    at.text_input(key="see_path").set_value(str(GOOD / "bowl.pcd"))
+    at.button(key="see_run").click().run()
+    assert not at.exception
+    assert "`~no-such-user-here/model` not found" in texts(at.error)

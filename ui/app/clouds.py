@@ -62,9 +62,19 @@ def _read(path: Path, name: str) -> Cloud | None:
     return Cloud(read.points, Path(name).name, Path(name).stem, read.normals, read.labels)
 
 
+def typed_path(text: str) -> Path:
+    """The path an expert typed, ``~`` expanded where it can be (``~nobody/…`` of a
+    user this machine does not have stays as typed, and is then not found)."""
+    path = Path(text.strip())
+    try:
+        return path.expanduser()
+    except RuntimeError:
+        return path
+
+
 def read_path(text: str) -> Cloud | None:
     """The cloud at ``text``, or ``None`` after showing why it cannot be read."""
-    path = Path(text).expanduser()
+    path = typed_path(text)
     if not path.is_file():
         st.error(f"Cloud file `{path}` not found.", icon=":material/broken_image:")
         return None

@@ -38,7 +38,15 @@ from perception.model_sync import forgotten, model_changes, undo
 from perception.recorded import explain_recorded, local_hdp_answers
 from perception.render import word_leaning
 from ui.app import session
-from ui.app.clouds import SUFFIXES, Cloud, cloud_inputs, png, read_chosen, read_upload
+from ui.app.clouds import (
+    SUFFIXES,
+    Cloud,
+    cloud_inputs,
+    png,
+    read_chosen,
+    read_upload,
+    typed_path,
+)
 
 MODEL_ENV = "SEEWHY_PERCEIVE_MODEL"
 DEFAULT_MODEL = "perceive-model"  # as `seewhy perceive teach --model`; the demo: <out>/…
@@ -291,7 +299,7 @@ def render() -> None:
     )
     session.show_flash()
     typed = st.text_input("Model directory", value=default_model(), key="cat_model")
-    where = Path(typed.strip()).expanduser()
+    where = typed_path(typed)
     agent = load_agent(where)
     if agent is not None:
         st.caption(f"The model in `{where}` knows:")

@@ -36,7 +36,7 @@ from perception.recognise import (
 from perception.recorded import explain_recorded, recognitions
 from perception.render import recognised
 from ui.app import session
-from ui.app.clouds import Cloud, cloud_inputs, png, read_chosen
+from ui.app.clouds import Cloud, cloud_inputs, png, read_chosen, typed_path
 
 # Bare strings at module level would be drawn on the page (Streamlit's "magic"),
 # so these constants are documented with comments.
@@ -59,7 +59,7 @@ def _recogniser(model: str, url: str, revision: int, stamp: float) -> Recogniser
 def load_recogniser(model: str) -> Recogniser | None:
     """The recogniser of ``model`` and the app's KB, or ``None`` after showing why
     not (nothing is written to the KB either way)."""
-    where = Path(model).expanduser()
+    where = typed_path(model)
     header = where / "parts.json"
     if not where.is_dir():
         st.error(f"Model directory `{where}` not found.", icon=":material/folder_off:")
@@ -159,7 +159,7 @@ def teach_section(model: str, path: str, upload) -> None:
             "(PCD or PLY, as `seewhy data synth` writes them): label i is the i-th part "
             "named here. New categories and parts can be taught at any time (§6.4)."
         )
-        where = Path(model).expanduser()
+        where = typed_path(model)
         if Recogniser.saved_in(where):
             with contextlib.suppress(ModelFormatError):  # named when it is used
                 labels = PartSegmenter.saved_labels(where)
