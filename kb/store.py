@@ -559,9 +559,14 @@ class Transaction:
         ).one_or_none()
         if known is None or txid == self.txid:
             raise NotFoundError(f"no transaction {txid}")
+        self._refuse_undone_twice(txid)
         a, r = s.arguments, s.relations
+        copies = {table: self._live_copies(table, txid) for table in s.LIVE_TABLES.values()}
         doomed = select(a.c.framework_id, a.c.arg_key).where(
-            a.c.created_tx == txid, a.c.retracted_tx.is_(None)
+            or_(
+                and_(a.c.created_tx == txid, a.c.retracted_tx.is_(None)),
+                a.c.id.in_(copies[a]),
+            )
         )
         self._retract_where(
             r,
@@ -576,9 +581,8 @@ class Transaction:
             ),
         )
         for table in s.LIVE_TABLES.values():
-            self._retract_where(
-                table, and_(table.c.created_tx == txid, table.c.retracted_tx.is_(None))
-            )
+            made = and_(table.c.created_tx == txid, table.c.retracted_tx.is_(None))
+            self._retract_where(table, or_(made, table.c.id.in_(copies[table])))
         for entity, table in s.LIVE_TABLES.items():  # arguments before their relations
             gone = and_(table.c.retracted_tx == txid, table.c.created_tx < txid)
             self._check_restorable(entity, gone)
@@ -617,6 +621,64 @@ class Transaction:
         frameworks = sorted(set(self._touched.values()))
         self._log("undo", ",".join(frameworks) or None, {"txid": txid}, summary)
         return summary
+
+    @staticmethod
+    def _content(table: Any) -> list[str]:
+        """The columns a restored copy shares with its original."""
+        return [c.name for c in table.columns if c.name not in ("id", "created_tx", "retracted_tx")]
+
+    def _copies(self, table: Any, originals: Any) -> list[tuple[int, int | None]]:
+        """``(id, retracted_tx)`` of the restored copies of the rows ``originals``
+        selects: rows of the same content created by the undo of the transaction
+        that retracted the original."""
+        t, orig = s.transactions, table.alias("original")
+        same = [table.c[c].is_not_distinct_from(orig.c[c]) for c in self._content(table)]
+        query = (
+            select(table.c.id, table.c.retracted_tx)
+            .join(t, t.c.txid == table.c.created_tx)
+            .join(orig, and_(t.c.undoes == orig.c.retracted_tx, *same))
+            .where(originals(orig))
+        )
+        return [tuple(row) for row in self.conn.execute(query)]
+
+    def _live_copies(self, table: Any, txid: int) -> list[int]:
+        """The live rows that stand for what ``txid`` created but no longer holds:
+        after ``txid``'s row was retracted, an undo restored a copy of it (and
+        perhaps, after that copy's retraction, a copy of the copy). Undoing
+        ``txid`` retracts them too: add a, retract a, undo the retraction, undo
+        the add, and a is gone."""
+        found: list[int] = []
+        level = self._copies(
+            table, lambda o: and_(o.c.created_tx == txid, o.c.retracted_tx.is_not(None))
+        )
+        while level:
+            found += [i for i, gone in level if gone is None]
+            retracted = [i for i, gone in level if gone is not None]
+            level = (
+                self._copies(table, lambda o, ids=retracted: o.c.id.in_(ids)) if retracted else []
+            )
+        return found
+
+    def _refuse_undone_twice(self, txid: int) -> None:
+        """Refuse to undo ``txid`` while an undo of it stands (one that is not
+        itself undone): there is nothing left of it to take back, and what it
+        retracted is back already. The standing undo is named; undoing that one
+        redoes ``txid``."""
+        t = s.transactions
+        undoers: dict[int, list[int]] = {}
+        pairs = select(t.c.txid, t.c.undoes).where(t.c.undoes.is_not(None), t.c.txid != self.txid)
+        for tx, undoes in self.conn.execute(pairs):
+            undoers.setdefault(undoes, []).append(tx)
+
+        def standing(tx: int) -> int | None:
+            return next((u for u in undoers.get(tx, []) if standing(u) is None), None)
+
+        by = standing(txid)
+        if by is not None:
+            raise IntegrityError(
+                f"cannot undo: transaction {txid} is undone already, by {by} "
+                f"(undoing {by} redoes it)"
+            )
 
     def _retract_where(self, table: Any, condition: Any) -> None:
         self.conn.execute(update(table).where(condition).values(retracted_tx=self.txid))

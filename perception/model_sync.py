@@ -16,10 +16,12 @@ still on disk, and :func:`undo` points the directory at the blobs the KB
 names once the undo is done. A forgotten category comes back and answers
 exactly as before; an undone teach takes the model back to what it had.
 
-Before anything is written, every blob the undo would bring back must be
-there (a model saved since without the KB may have dropped it); otherwise the
-undo is refused (:class:`kb.errors.IntegrityError` naming the piece and the file) and
-neither the KB nor the model changes. The directories are held under their
+Before anything is written, no later transaction may have changed a piece the
+undo would take back, and every blob the undo would bring back must be there
+(``seewhy kb prune``, or a model saved since without the KB, may have removed
+it); otherwise the undo is refused (:class:`kb.errors.IntegrityError` naming the
+later transaction to undo first, or the piece and the file) and neither the KB
+nor the model changes. The directories are held under their
 update locks throughout, so no teacher saves in between.
 
 A model's facts are not retracted one by one (:func:`retract_fact`): the fact
@@ -53,7 +55,8 @@ from perception.recognise import PART_MODEL, Recogniser, part_subject
 class SavedKind:
     """A kind of saved model whose pieces' blobs the KB names."""
 
-    predicate: str
+    predicates: tuple[str, ...]
+    """Its pieces' fact predicates, the one naming the blob first."""
     pattern: str
     """The glob of its blobs' file names."""
     saved_in: Callable[[Path], bool]
@@ -61,6 +64,11 @@ class SavedKind:
     """Subject → blob file name of the pieces saved in a directory, in their order."""
     follow: Callable[[Path, dict[str, str], object], None]
     """Point a directory at ``{subject: blob file name}`` (under its lock)."""
+
+    @property
+    def predicate(self) -> str:
+        """The predicate of the facts that name its blobs."""
+        return self.predicates[0]
 
 
 def _follow_agent(directory: Path, blobs: dict[str, str], kb) -> None:
@@ -75,14 +83,14 @@ def _follow_segmenter(directory: Path, blobs: dict[str, str], kb) -> None:
 
 
 LOCAL_HDP = SavedKind(
-    MODEL_FACTS[0],
+    MODEL_FACTS,
     "category_*.npz",
     PerceptionAgent.saved_in,
     lambda d: {f"category:{label}": name for label, name in saved_categories(d).items()},
     _follow_agent,
 )
 SEGMENTER = SavedKind(
-    PART_MODEL,
+    (PART_MODEL,),
     "parts_*.npz",
     Recogniser.saved_in,
     lambda d: {part_subject(*label): name for label, name in PartSegmenter.saved_labels(d).items()},
@@ -99,11 +107,15 @@ def undo(kb, txid: int, **meta) -> int:
         for kind in KINDS:
             for directory in _touched(kind, blob_facts(kb, kind), txid):
                 held.enter_context(model_files.updating(directory))
-        after = []
+        after, copies = [], []
         for kind in KINDS:
             facts = blob_facts(kb, kind)  # again, now that no teacher can save
-            after += [(kind, d, _named_after_undo(kind, facts, txid, d))
-                      for d in _touched(kind, facts, txid)]  # fmt: skip
+            touched = _touched(kind, facts, txid)
+            if not touched:
+                continue
+            copies += _stand_ins(kb, kind, txid)
+            after += [(kind, d, _named_after_undo(kind, facts, txid, d, set(copies)))
+                      for d in touched]  # fmt: skip
         for _, directory, blobs in after:
             for subject, name in blobs.items():
                 if not (directory / name).is_file():
@@ -112,10 +124,59 @@ def undo(kb, txid: int, **meta) -> int:
                         f"but its model {directory / name} is gone (`seewhy kb prune` "
                         "removes earlier states, and so does a save without this KB)"
                     )
-        new = kb.undo(txid, **meta)
+        new = kb.undo(txid, **meta)  # which retracts the copies too
         for kind, directory, blobs in after:
             kind.follow(directory, blobs, kb)
     return new
+
+
+def _stand_ins(kb, kind: SavedKind, txid: int) -> list[int]:
+    """The live facts that stand in for what ``txid`` wrote: copies of its facts
+    that the undo of a later transaction restored (undo 3, then 2), which
+    undoing ``txid`` retracts with it (:meth:`kb.store.Transaction.undo`). A piece
+    that a later transaction changed otherwise (taught again, forgotten, taught
+    anew after ``txid`` forgot it) is refused (:class:`kb.errors.IntegrityError`
+    naming the transaction to undo first): undoing ``txid`` would keep the later
+    state, or bring back a second one."""
+    facts = [f for p in kind.predicates for f in kb.facts(predicate=p, retracted=True)]
+    undoes = {t.txid: t.undoes for t in kb.transactions()}
+    by_content: dict[tuple[str, str, str], list[dict]] = {}
+    live: dict[tuple[str, str], list[dict]] = {}
+    for f in facts:
+        by_content.setdefault((f["subject"], f["predicate"], f["object"]), []).append(f)
+        if f["retracted_tx"] is None:
+            live.setdefault((f["subject"], f["predicate"]), []).append(f)
+
+    def live_copies(fact: dict) -> list[dict]:
+        level, found = [fact], []
+        while level:
+            level = [g for o in level
+                     for g in by_content[o["subject"], o["predicate"], o["object"]]
+                     if o["retracted_tx"] is not None
+                     and undoes[g["created_tx"]] == o["retracted_tx"]]  # fmt: skip
+            found += [g for g in level if g["retracted_tx"] is None]
+        return found
+
+    wrote = {(f["subject"], f["predicate"]): f for f in facts if f["created_tx"] == txid}
+    dropped = [(f["subject"], f["predicate"]) for f in facts if f["retracted_tx"] == txid]
+    copies = []
+    for key in dict.fromkeys([*wrote, *dropped]):
+        ours, now = wrote.get(key), live.get(key, [])
+        if ours is not None and ours["retracted_tx"] is None:
+            continue  # as txid left it: the undo retracts it
+        stand = [] if ours is None else [g["id"] for g in live_copies(ours)]
+        if all(f["id"] in stand for f in now) and (now or ours is None):
+            copies += stand
+            continue
+        other = [f for f in now if f["id"] not in stand]
+        later = other[0]["created_tx"] if other else ours["retracted_tx"]
+        raise IntegrityError(
+            f"cannot undo: transaction {txid} is undone already, by {later}"
+            if undoes[later] == txid else
+            f"transaction {later} changed {key[0]} after transaction {txid}; "
+            f"undo {later} first (`seewhy kb undo {later}`)"
+        )  # fmt: skip
+    return copies
 
 
 def retract_fact(kb, fact_id: int, **meta) -> int:
@@ -209,15 +270,16 @@ def _touched(kind: SavedKind, facts: list[dict], txid: int) -> list[Path]:
 
 
 def _named_after_undo(
-    kind: SavedKind, facts: list[dict], txid: int, directory: Path
+    kind: SavedKind, facts: list[dict], txid: int, directory: Path, copies: set[int]
 ) -> dict[str, str]:
     """Subject → blob file name of the pieces in ``directory`` once ``txid`` is
-    undone: the live facts it did not create and the facts it retracted. The
-    pieces the model has keep their order; those brought back follow."""
+    undone: the live facts it did not create (but the ``copies`` of what it wrote,
+    :func:`_stand_ins`) and the facts it retracted. The pieces the model has keep
+    their order; those brought back follow."""
     blobs = {}
     for f in facts:
         path = Path(f["object"])
-        live = f["retracted_tx"] is None and f["created_tx"] != txid
+        live = f["retracted_tx"] is None and f["created_tx"] != txid and f["id"] not in copies
         if path.parent == directory and (live or f["retracted_tx"] == txid):
             blobs[f["subject"]] = path.name
     rank = {subject: i for i, subject in enumerate(kind.pieces(directory))}

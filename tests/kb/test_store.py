@@ -235,3 +235,44 @@ def test_migrations_are_idempotent(kb_url, content):
     before = content()
     KnowledgeBase(kb_url).close()
     assert content() == before
+
+
+def test_undo_follows_the_copies_that_an_undo_restored(kb):
+    """Add, retract, undo the retraction, undo the add: what the add created is gone,
+    whether it is an argument, a relation or a fact; undoing that undo brings it back."""
+    small(kb)
+    cases = [
+        (lambda: kb.add_argument("f", "x"), lambda: kb.retract_argument("f", "x"),
+         lambda: "x" in kb.snapshot("f").names),
+        (lambda: kb.add_attack("f", "c", "a"), lambda: kb.retract_relation("f", "attack", "c", "a"),
+         lambda: ("c", "a") in kb.snapshot("f").attacks),
+        (lambda: kb.add_fact("o", "like", "mug"),
+         lambda: kb.retract_fact(kb.facts("o")[0]["id"]), lambda: bool(kb.facts("o"))),
+    ]  # fmt: skip
+    for add, retract, present in cases:
+        before = kb.snapshot("f")
+        added = add()
+        retracted = retract()
+        kb.undo(retracted)
+        assert present()
+        gone = kb.undo(added)
+        assert not present() and kb.snapshot("f") == before
+        kb.undo(gone)  # redo the add: the thing is back, once
+        assert present()
+        kb.undo(kb.transactions()[-1].txid)
+        assert not present()
+    assert kb.integrity_problems() == []
+
+
+def test_a_transaction_undone_already_is_not_undone_again(kb, content):
+    small(kb)
+    kb.add_fact("o", "like", "mug")
+    retracted = kb.retract_fact(kb.facts("o")[0]["id"])
+    back = kb.undo(retracted)
+    before = content()
+    with pytest.raises(IntegrityError, match=f"{retracted} is undone already, by {back}"):
+        kb.undo(retracted)  # would restore a second copy of the fact
+    assert content() == before and len(kb.facts("o")) == 1
+    kb.undo(back)  # undoing the undo redoes the retraction …
+    kb.undo(retracted)  # … after which it can be undone again
+    assert len(kb.facts("o")) == 1

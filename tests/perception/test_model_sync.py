@@ -224,3 +224,37 @@ def test_a_segmenter_whose_every_teach_was_undone_is_taught_afresh(tmp_path, kb)
     Recogniser.teach_saved(where, kb, "mug", labelled)  # not "the KB has no see:aabl"
     again = Recogniser.load(where, kb)
     assert list(again.known()) == ["mug"] and again.see(mugs[0].points).scores == scores
+
+
+def test_an_undo_that_a_later_teach_superseded_is_refused_naming_it(
+    tmp_path, views, kb, dictionary
+):
+    """Teach mug three times, undo the second: the third changed mug since, so it
+    is named to be undone first; in that order both undos go through."""
+    where = tmp_path / "model"
+    teaches = [teach(where, views, "mug", kb, dictionary, n=1) for _ in range(3)]
+    count = len(kb.transactions())
+    with pytest.raises(IntegrityError, match=f"transaction {teaches[2]} changed category:mug"):
+        undo(kb, teaches[1])
+    assert len(kb.transactions()) == count and agrees(kb, where) == {"mug": 3}
+    undo(kb, teaches[2])
+    undo(kb, teaches[1])  # undo, undo: the copy of the second teach's facts goes with it
+    assert agrees(kb, where) == {"mug": 1}
+    live = [(f["subject"], f["predicate"]) for f in kb.facts()]
+    assert sorted(live) == [("category:mug", p) for p in sorted(MODEL_FACTS)]
+    with pytest.raises(IntegrityError, match=f"transaction {teaches[1]} is undone already"):
+        undo(kb, teaches[1])
+
+
+def test_undoing_a_forget_after_the_category_was_taught_again_is_refused(
+    tmp_path, views, kb, dictionary
+):
+    where = tmp_path / "model"
+    teach(where, views, "mug", kb, dictionary)
+    teach(where, views, "plate", kb, dictionary, n=1)
+    PerceptionAgent.forget_saved(where, "plate", kb)
+    forgot = kb.transactions()[-1].txid
+    again = teach(where, views, "plate", kb, dictionary, n=2)
+    with pytest.raises(IntegrityError, match=f"undo {again} first"):
+        undo(kb, forgot)  # two plates, the forgotten one and the new one, cannot both be
+    assert agrees(kb, where) == {"mug": 4, "plate": 2}
