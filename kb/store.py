@@ -73,6 +73,12 @@ def default_actor() -> str:
         return "seewhy"
 
 
+def _chunks(ids: list[int], size: int = 10_000) -> Iterator[list[int]]:
+    """``ids`` in slices that stay under every backend's limit on bound parameters."""
+    for start in range(0, len(ids), size):
+        yield ids[start : start + size]
+
+
 def _now() -> str:
     return datetime.now(UTC).isoformat(timespec="microseconds")
 
@@ -562,33 +568,30 @@ class Transaction:
         self._refuse_undone_twice(txid)
         a, r = s.arguments, s.relations
         copies = {table: self._live_copies(table, txid) for table in s.LIVE_TABLES.values()}
-        doomed = select(a.c.framework_id, a.c.arg_key).where(
-            or_(
-                and_(a.c.created_tx == txid, a.c.retracted_tx.is_(None)),
-                a.c.id.in_(copies[a]),
-            )
-        )
+        made = {table: and_(table.c.created_tx == txid, table.c.retracted_tx.is_(None))
+                for table in s.LIVE_TABLES.values()}  # fmt: skip
+        ends = select(a.c.framework_id, a.c.arg_key).where(made[a])
         self._retract_where(
             r,
             and_(
                 r.c.retracted_tx.is_(None),
                 exists(
-                    doomed.where(
+                    ends.where(
                         a.c.framework_id == r.c.framework_id,
                         or_(a.c.arg_key == r.c.src_key, a.c.arg_key == r.c.dst_key),
                     )
                 ),
             ),
         )
+        self._retract_relations_of(copies[a])
         for table in s.LIVE_TABLES.values():
-            made = and_(table.c.created_tx == txid, table.c.retracted_tx.is_(None))
-            self._retract_where(table, or_(made, table.c.id.in_(copies[table])))
+            self._retract_where(table, made[table])
+            for chunk in _chunks(copies[table]):
+                self._retract_where(table, table.c.id.in_(chunk))
         for entity, table in s.LIVE_TABLES.items():  # arguments before their relations
             gone = and_(table.c.retracted_tx == txid, table.c.created_tx < txid)
             self._check_restorable(entity, gone)
-            columns = [
-                c.name for c in table.columns if c.name not in ("id", "created_tx", "retracted_tx")
-            ]
+            columns = [c.name for c in self._content(table)]
             self.conn.execute(
                 insert(table).from_select(
                     [*columns, "created_tx"],
@@ -623,41 +626,56 @@ class Transaction:
         return summary
 
     @staticmethod
-    def _content(table: Any) -> list[str]:
+    def _content(table: Any) -> list[Any]:
         """The columns a restored copy shares with its original."""
-        return [c.name for c in table.columns if c.name not in ("id", "created_tx", "retracted_tx")]
-
-    def _copies(self, table: Any, originals: Any) -> list[tuple[int, int | None]]:
-        """``(id, retracted_tx)`` of the restored copies of the rows ``originals``
-        selects: rows of the same content created by the undo of the transaction
-        that retracted the original."""
-        t, orig = s.transactions, table.alias("original")
-        same = [table.c[c].is_not_distinct_from(orig.c[c]) for c in self._content(table)]
-        query = (
-            select(table.c.id, table.c.retracted_tx)
-            .join(t, t.c.txid == table.c.created_tx)
-            .join(orig, and_(t.c.undoes == orig.c.retracted_tx, *same))
-            .where(originals(orig))
-        )
-        return [tuple(row) for row in self.conn.execute(query)]
+        return [c for c in table.columns if c.name not in ("id", "created_tx", "retracted_tx")]
 
     def _live_copies(self, table: Any, txid: int) -> list[int]:
         """The live rows that stand for what ``txid`` created but no longer holds:
         after ``txid``'s row was retracted, an undo restored a copy of it (and
         perhaps, after that copy's retraction, a copy of the copy). Undoing
         ``txid`` retracts them too: add a, retract a, undo the retraction, undo
-        the add, and a is gone."""
-        found: list[int] = []
-        level = self._copies(
-            table, lambda o: and_(o.c.created_tx == txid, o.c.retracted_tx.is_not(None))
+        the add, and a is gone. A copy is a row of the same content created by
+        the undo of the transaction that retracted the original; the rows are
+        matched by content in memory, one generation at a time (linear, where a
+        join on every column would compare each original with each candidate)."""
+        t, content = s.transactions, self._content(table)
+        retracted = select(table.c.retracted_tx, *content).where(
+            table.c.created_tx == txid, table.c.retracted_tx.is_not(None)
         )
+        level = {(row[0], tuple(row[1:])) for row in self.conn.execute(retracted)}
+        found: list[int] = []
         while level:
-            found += [i for i, gone in level if gone is None]
-            retracted = [i for i, gone in level if gone is not None]
-            level = (
-                self._copies(table, lambda o, ids=retracted: o.c.id.in_(ids)) if retracted else []
+            undone_by = dict(
+                self.conn.execute(
+                    select(t.c.txid, t.c.undoes).where(
+                        t.c.undoes.in_({gone for gone, _ in level}), t.c.txid != self.txid
+                    )
+                ).all()
             )
+            candidates = select(table.c.id, table.c.retracted_tx, table.c.created_tx, *content)
+            rows = self.conn.execute(candidates.where(table.c.created_tx.in_(list(undone_by))))
+            matched = [row for row in rows if (undone_by[row[2]], tuple(row[3:])) in level]
+            found += [row[0] for row in matched if row[1] is None]
+            level = {(row[1], tuple(row[3:])) for row in matched if row[1] is not None}
         return found
+
+    def _retract_relations_of(self, argument_ids: list[int]) -> None:
+        """Retract the live relations that touch these arguments (by key, a slice of
+        keys at a time, so that each statement can use the relations' indexes)."""
+        a, r = s.arguments, s.relations
+        keys: dict[int, list[int]] = {}
+        for chunk in _chunks(argument_ids):
+            for fid, key in self.conn.execute(
+                select(a.c.framework_id, a.c.arg_key).where(a.c.id.in_(chunk))
+            ):
+                keys.setdefault(fid, []).append(key)
+        for fid, framework_keys in keys.items():
+            for chunk in _chunks(framework_keys):
+                touching = or_(r.c.src_key.in_(chunk), r.c.dst_key.in_(chunk))
+                self._retract_where(
+                    r, and_(r.c.retracted_tx.is_(None), r.c.framework_id == fid, touching)
+                )
 
     def _refuse_undone_twice(self, txid: int) -> None:
         """Refuse to undo ``txid`` while an undo of it stands (one that is not
