@@ -73,6 +73,21 @@ def default_actor() -> str:
         return "seewhy"
 
 
+def standing_undos(pairs: Iterable[tuple[int, int]]) -> dict[int, int]:
+    """Each transaction that is undone now → the undo that stands for it, from the
+    ``(undo, undone)`` pairs of a KB's transactions: an undo stands while no undo
+    of it stands (undo 2 by 3, then 3 by 4: 2 is not undone, 3 is, by 4)."""
+    undoers: dict[int, list[int]] = {}
+    for tx, undoes in pairs:
+        undoers.setdefault(undoes, []).append(tx)
+
+    def standing(tx: int) -> int | None:
+        return next((u for u in undoers.get(tx, []) if standing(u) is None), None)
+
+    undone = {tx: standing(tx) for tx in undoers}
+    return {tx: by for tx, by in undone.items() if by is not None}
+
+
 def _chunks(ids: list[int], size: int = 10_000) -> Iterator[list[int]]:
     """``ids`` in slices that stay under every backend's limit on bound parameters."""
     for start in range(0, len(ids), size):
@@ -683,15 +698,8 @@ class Transaction:
         retracted is back already. The standing undo is named; undoing that one
         redoes ``txid``."""
         t = s.transactions
-        undoers: dict[int, list[int]] = {}
         pairs = select(t.c.txid, t.c.undoes).where(t.c.undoes.is_not(None), t.c.txid != self.txid)
-        for tx, undoes in self.conn.execute(pairs):
-            undoers.setdefault(undoes, []).append(tx)
-
-        def standing(tx: int) -> int | None:
-            return next((u for u in undoers.get(tx, []) if standing(u) is None), None)
-
-        by = standing(txid)
+        by = standing_undos(self.conn.execute(pairs)).get(txid)
         if by is not None:
             raise IntegrityError(
                 f"cannot undo: transaction {txid} is undone already, by {by} "
@@ -1203,6 +1211,11 @@ class KnowledgeBase:
                 select(s.changes).where(s.changes.c.seq > seq).order_by(s.changes.c.seq)
             ).all()
         return [_change(row) for row in rows]
+
+    def undone(self) -> dict[int, int]:
+        """Each transaction that is undone now → the undo that stands for it
+        (:func:`standing_undos`); undoing that undo redoes the transaction."""
+        return standing_undos((t.txid, t.undoes) for t in self.transactions() if t.undoes)
 
     def transactions(self) -> list[TransactionInfo]:
         """Every committed transaction, oldest first."""

@@ -273,6 +273,8 @@ def test_a_transaction_undone_already_is_not_undone_again(kb, content):
     with pytest.raises(IntegrityError, match=f"{retracted} is undone already, by {back}"):
         kb.undo(retracted)  # would restore a second copy of the fact
     assert content() == before and len(kb.facts("o")) == 1
-    kb.undo(back)  # undoing the undo redoes the retraction …
+    assert kb.undone() == {retracted: back}
+    redo = kb.undo(back)  # undoing the undo redoes the retraction …
+    assert kb.undone() == {back: redo}
     kb.undo(retracted)  # … after which it can be undone again
     assert len(kb.facts("o")) == 1

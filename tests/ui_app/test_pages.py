@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pandas as pd
 import pytest
 from streamlit.testing.v1 import AppTest
 
@@ -220,6 +221,7 @@ def test_history_lists_changes_and_undoes_one(open_page, app_kb: KnowledgeBase) 
         "change": "add_attack",
         "what": "c → a",
         "note": "c beats a",
+        "undone by": None,
     }
     assert at.selectbox(key="undo_txid").value == txid
     at.text_input(key="undo_note").set_value("mistake")
@@ -227,6 +229,14 @@ def test_history_lists_changes_and_undoes_one(open_page, app_kb: KnowledgeBase) 
     assert f"Transaction {txid} undone" in at.success[0].value
     assert ("c", "a") not in app_kb.snapshot("demo").attacks
     assert app_kb.transactions()[-1].undoes == txid
+    undo = app_kb.transactions()[-1].txid
+    rows = {r["tx"]: r["undone by"] for r in at.dataframe[0].value.to_dict("records")}
+    assert rows[txid] == undo and pd.isna(rows[undo])  # the undo itself stands
+    # undoing it again is refused, by name; nothing changes
+    at.selectbox(key="undo_txid").set_value(txid)
+    at.button[0].click().run()
+    assert f"transaction {txid} is undone already, by {undo}" in at.error[0].value
+    assert app_kb.transactions()[-1].txid == undo
 
 
 # -- Export / import ---------------------------------------------------------------------

@@ -1,4 +1,5 @@
-"""History page: the framework's change log with actor, time and source; undo."""
+"""History page: the framework's change log with actor, time and source, and which
+undo stands for each undone transaction; undo."""
 
 from __future__ import annotations
 
@@ -32,6 +33,7 @@ def render() -> None:
     session.show_flash()
     kb = session.kb()
     transactions = {t.txid: t for t in kb.transactions()}
+    undone = kb.undone()
     entries = list(reversed(kb.history(framework, limit=LIMIT)))
     st.caption(f"revision {kb.revision(framework)} · newest first · last {LIMIT} entries at most")
     st.dataframe(
@@ -44,6 +46,7 @@ def render() -> None:
                 "change": e.op,
                 "what": _what(e),
                 "note": transactions[e.txid].note or "",
+                "undone by": undone.get(e.txid),
             }
             for e in entries
         ],
@@ -58,7 +61,10 @@ def render() -> None:
         txid = st.selectbox(
             "Transaction",
             txids,
-            format_func=lambda t: f"{t} · {transactions[t].actor} · {transactions[t].time}",
+            format_func=lambda t: (
+                f"{t} · {transactions[t].actor} · {transactions[t].time}"
+                + (f" · undone by {undone[t]}" if t in undone else "")
+            ),
             key="undo_txid",
         )
         note = st.text_input("Note (why)", key="undo_note")
