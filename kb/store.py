@@ -14,6 +14,7 @@ differs (``executemany`` on SQLite, ``COPY … FROM STDIN`` on PostgreSQL).
 
 from __future__ import annotations
 
+import functools
 import getpass
 import json
 import os
@@ -81,11 +82,49 @@ def standing_undos(pairs: Iterable[tuple[int, int]]) -> dict[int, int]:
     for tx, undoes in pairs:
         undoers.setdefault(undoes, []).append(tx)
 
+    @functools.cache
     def standing(tx: int) -> int | None:
         return next((u for u in undoers.get(tx, []) if standing(u) is None), None)
 
     undone = {tx: standing(tx) for tx in undoers}
     return {tx: by for tx, by in undone.items() if by is not None}
+
+
+def _live_copies(conn: Connection, table: Any, txid: int, undoing: int | None) -> list[int]:
+    """The live rows of ``table`` that stand for what ``txid`` created but no longer
+    holds: after ``txid``'s row was retracted, an undo restored a copy of it (and
+    perhaps, after that copy's retraction, a copy of the copy); ``undoing`` is the
+    undo being written, whose own rows are none of them. Undoing ``txid`` retracts
+    them too: add a, retract a, undo the retraction, undo the add, and a is gone.
+    A copy is a row of the same content created by the undo of the transaction
+    that retracted the original; the rows are matched by content in memory, one
+    generation at a time (linear, where a join on every column would compare each
+    original with each candidate)."""
+    t, content = s.transactions, _content(table)
+    retracted = select(table.c.retracted_tx, *content).where(
+        table.c.created_tx == txid, table.c.retracted_tx.is_not(None)
+    )
+    level = {(row[0], tuple(row[1:])) for row in conn.execute(retracted)}
+    found: list[int] = []
+    while level:
+        undone_by = dict(
+            conn.execute(
+                select(t.c.txid, t.c.undoes).where(
+                    t.c.undoes.in_({gone for gone, _ in level}), t.c.txid != undoing
+                )
+            ).all()
+        )
+        candidates = select(table.c.id, table.c.retracted_tx, table.c.created_tx, *content)
+        rows = conn.execute(candidates.where(table.c.created_tx.in_(list(undone_by))))
+        matched = [row for row in rows if (undone_by[row[2]], tuple(row[3:])) in level]
+        found += [row[0] for row in matched if row[1] is None]
+        level = {(row[1], tuple(row[3:])) for row in matched if row[1] is not None}
+    return found
+
+
+def _content(table: Any) -> list[Any]:
+    """The columns a restored copy shares with its original."""
+    return [c for c in table.columns if c.name not in ("id", "created_tx", "retracted_tx")]
 
 
 def _chunks(ids: list[int], size: int = 10_000) -> Iterator[list[int]]:
@@ -582,7 +621,10 @@ class Transaction:
             raise NotFoundError(f"no transaction {txid}")
         self._refuse_undone_twice(txid)
         a, r = s.arguments, s.relations
-        copies = {table: self._live_copies(table, txid) for table in s.LIVE_TABLES.values()}
+        copies = {
+            table: _live_copies(self.conn, table, txid, self.txid)
+            for table in s.LIVE_TABLES.values()
+        }
         made = {table: and_(table.c.created_tx == txid, table.c.retracted_tx.is_(None))
                 for table in s.LIVE_TABLES.values()}  # fmt: skip
         ends = select(a.c.framework_id, a.c.arg_key).where(made[a])
@@ -606,7 +648,7 @@ class Transaction:
         for entity, table in s.LIVE_TABLES.items():  # arguments before their relations
             gone = and_(table.c.retracted_tx == txid, table.c.created_tx < txid)
             self._check_restorable(entity, gone)
-            columns = [c.name for c in self._content(table)]
+            columns = [c.name for c in _content(table)]
             self.conn.execute(
                 insert(table).from_select(
                     [*columns, "created_tx"],
@@ -639,41 +681,6 @@ class Transaction:
         frameworks = sorted(set(self._touched.values()))
         self._log("undo", ",".join(frameworks) or None, {"txid": txid}, summary)
         return summary
-
-    @staticmethod
-    def _content(table: Any) -> list[Any]:
-        """The columns a restored copy shares with its original."""
-        return [c for c in table.columns if c.name not in ("id", "created_tx", "retracted_tx")]
-
-    def _live_copies(self, table: Any, txid: int) -> list[int]:
-        """The live rows that stand for what ``txid`` created but no longer holds:
-        after ``txid``'s row was retracted, an undo restored a copy of it (and
-        perhaps, after that copy's retraction, a copy of the copy). Undoing
-        ``txid`` retracts them too: add a, retract a, undo the retraction, undo
-        the add, and a is gone. A copy is a row of the same content created by
-        the undo of the transaction that retracted the original; the rows are
-        matched by content in memory, one generation at a time (linear, where a
-        join on every column would compare each original with each candidate)."""
-        t, content = s.transactions, self._content(table)
-        retracted = select(table.c.retracted_tx, *content).where(
-            table.c.created_tx == txid, table.c.retracted_tx.is_not(None)
-        )
-        level = {(row[0], tuple(row[1:])) for row in self.conn.execute(retracted)}
-        found: list[int] = []
-        while level:
-            undone_by = dict(
-                self.conn.execute(
-                    select(t.c.txid, t.c.undoes).where(
-                        t.c.undoes.in_({gone for gone, _ in level}), t.c.txid != self.txid
-                    )
-                ).all()
-            )
-            candidates = select(table.c.id, table.c.retracted_tx, table.c.created_tx, *content)
-            rows = self.conn.execute(candidates.where(table.c.created_tx.in_(list(undone_by))))
-            matched = [row for row in rows if (undone_by[row[2]], tuple(row[3:])) in level]
-            found += [row[0] for row in matched if row[1] is None]
-            level = {(row[1], tuple(row[3:])) for row in matched if row[1] is not None}
-        return found
 
     def _retract_relations_of(self, argument_ids: list[int]) -> None:
         """Retract the live relations that touch these arguments (by key, a slice of
@@ -1211,6 +1218,13 @@ class KnowledgeBase:
                 select(s.changes).where(s.changes.c.seq > seq).order_by(s.changes.c.seq)
             ).all()
         return [_change(row) for row in rows]
+
+    def live_fact_copies(self, txid: int) -> list[int]:
+        """The ids of the live facts that an undo of ``txid`` retracts although
+        ``txid`` did not create them: copies of its facts that undos restored
+        (:meth:`Transaction.undo`)."""
+        with self._read() as conn:
+            return _live_copies(conn, s.facts, txid, None)
 
     def undone(self) -> dict[int, int]:
         """Each transaction that is undone now → the undo that stands for it

@@ -89,8 +89,9 @@ def prune(
     if not kinds:
         raise FileNotFoundError(f"{directory} holds no saved perception model or part segmenter")
     with model_files.updating(directory):
-        if not any(Path(f["object"]).parent == directory
-                   for kind in kinds for f in blob_facts(kb, kind)):  # fmt: skip
+        facts = {kind: [f for f in blob_facts(kb, kind) if Path(f["object"]).parent == directory]
+                 for kind in kinds}  # fmt: skip
+        if not any(facts.values()):
             raise NotFoundError(
                 f"no fact of this KB names a file of the model in {directory}, so its "
                 "undo history cannot be told apart; prune with the KB it was taught with"
@@ -102,7 +103,7 @@ def prune(
 
         removed, kept = [], 0
         for kind in kinds:
-            blobs, held = _prunable(kb, kind, directory, old)
+            blobs, held = _prunable(kind, facts[kind], directory, old)
             removed += blobs
             kept += held
         if not dry_run:
@@ -111,16 +112,17 @@ def prune(
     return Pruning(directory, removed, kept)
 
 
-def _prunable(kb, kind: SavedKind, directory: Path, old) -> tuple[list[PrunedBlob], int]:
-    """The blobs of ``kind`` in ``directory`` to remove (``old(txid)``: whether a
-    retraction is old enough), and how many stay."""
+def _prunable(
+    kind: SavedKind, facts: list[dict], directory: Path, old
+) -> tuple[list[PrunedBlob], int]:
+    """The blobs of ``kind`` in ``directory`` to remove, given the blob ``facts`` that
+    name files there (``old(txid)``: whether a retraction is old enough), and how
+    many stay."""
     used = set(kind.pieces(directory).values())
     subjects: dict[str, list[str]] = {}
     undoes: dict[str, list[int]] = {}
-    for f in blob_facts(kb, kind):
+    for f in facts:
         path = Path(f["object"])
-        if path.parent != directory:
-            continue
         if f["retracted_tx"] is None or not old(f["retracted_tx"]):
             used.add(path.name)
         subjects.setdefault(path.name, []).append(f["subject"])

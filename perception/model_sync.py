@@ -133,50 +133,37 @@ def undo(kb, txid: int, **meta) -> int:
 def _stand_ins(kb, kind: SavedKind, txid: int) -> list[int]:
     """The live facts that stand in for what ``txid`` wrote: copies of its facts
     that the undo of a later transaction restored (undo 3, then 2), which
-    undoing ``txid`` retracts with it (:meth:`kb.store.Transaction.undo`). A piece
-    that a later transaction changed otherwise (taught again, forgotten, taught
-    anew after ``txid`` forgot it) is refused (:class:`kb.errors.IntegrityError`
-    naming the transaction to undo first): undoing ``txid`` would keep the later
-    state, or bring back a second one."""
+    undoing ``txid`` retracts with it (:meth:`kb.store.KnowledgeBase.live_fact_copies`).
+    A piece that a later transaction changed otherwise (taught again, forgotten,
+    taught anew after ``txid`` forgot it) is refused
+    (:class:`kb.errors.IntegrityError` naming the transaction to undo first):
+    undoing ``txid`` would keep the later state, or bring back a second one."""
     facts = [f for p in kind.predicates for f in kb.facts(predicate=p, retracted=True)]
-    undoes = {t.txid: t.undoes for t in kb.transactions()}
-    by_content: dict[tuple[str, str, str], list[dict]] = {}
+    copies = set(kb.live_fact_copies(txid))
     live: dict[tuple[str, str], list[dict]] = {}
     for f in facts:
-        by_content.setdefault((f["subject"], f["predicate"], f["object"]), []).append(f)
         if f["retracted_tx"] is None:
             live.setdefault((f["subject"], f["predicate"]), []).append(f)
-
-    def live_copies(fact: dict) -> list[dict]:
-        level, found = [fact], []
-        while level:
-            level = [g for o in level
-                     for g in by_content[o["subject"], o["predicate"], o["object"]]
-                     if o["retracted_tx"] is not None
-                     and undoes[g["created_tx"]] == o["retracted_tx"]]  # fmt: skip
-            found += [g for g in level if g["retracted_tx"] is None]
-        return found
-
     wrote = {(f["subject"], f["predicate"]): f for f in facts if f["created_tx"] == txid}
     dropped = [(f["subject"], f["predicate"]) for f in facts if f["retracted_tx"] == txid]
-    copies = []
+    stand_ins = []
     for key in dict.fromkeys([*wrote, *dropped]):
         ours, now = wrote.get(key), live.get(key, [])
         if ours is not None and ours["retracted_tx"] is None:
             continue  # as txid left it: the undo retracts it
-        stand = [] if ours is None else [g["id"] for g in live_copies(ours)]
-        if all(f["id"] in stand for f in now) and (now or ours is None):
-            copies += stand
+        other = [f for f in now if f["id"] not in copies]
+        if not other and (now or ours is None):
+            stand_ins += [f["id"] for f in now]
             continue
-        other = [f for f in now if f["id"] not in stand]
         later = other[0]["created_tx"] if other else ours["retracted_tx"]
+        undid = {t.txid: t.undoes for t in kb.transactions()}[later] == txid
         raise IntegrityError(
             f"cannot undo: transaction {txid} is undone already, by {later}"
-            if undoes[later] == txid else
+            if undid else
             f"transaction {later} changed {key[0]} after transaction {txid}; "
             f"undo {later} first (`seewhy kb undo {later}`)"
         )  # fmt: skip
-    return copies
+    return stand_ins
 
 
 def retract_fact(kb, fact_id: int, **meta) -> int:
