@@ -65,14 +65,15 @@ def _record_earlier(kb, directory: Path, actor: str | None) -> None:
     """Record in ``kb`` the categories of the agent saved in ``directory`` that it has
     no fact of (the agent was saved before without this KB), in a transaction of
     their own: an undo of the save that follows then takes the model back to them,
-    not to nothing. A category whose facts another model saved later holds (the
-    same name in two models of one KB: the last save holds them) is left to it, and
-    so is one whose blob a retracted fact of ``kb`` names: the KB dropped it (an
-    undo of its first teach, which the save follows), so it was not saved without."""
+    not to nothing. A category whose blob a retracted fact of ``kb`` names is left
+    out: the KB dropped it (an undo of its first teach, which the save follows), so
+    it was not saved without. Another model's facts of the same category do not
+    count (:func:`perception.model_facts.owners`)."""
     if not PerceptionAgent.saved_in(directory):
         return
     facts = kb.facts(predicate=MODEL_FACTS[0], retracted=True)
-    recorded = {f["subject"] for f in facts if f["retracted_tx"] is None}
+    recorded = {f["subject"] for f in facts
+                if f["retracted_tx"] is None and Path(f["object"]).parent == directory}  # fmt: skip
     named = {f["object"] for f in facts}
     blobs = {
         label: name

@@ -5,7 +5,10 @@ Local-HDP model (:mod:`perception.agent`, subject ``category:<label>``) or a
 (category, part) label's HDP (:mod:`perception.recognise`, subject
 ``part:<category>/<part>``). Each piece has one live fact
 ``(subject, <blob predicate>, <blob path>)``, beside any other facts about it
-(``taught_views``). A blob is named after what it holds
+(``taught_views``), all written in one transaction: that is how a fact that
+names no file is known to belong to one model (:func:`owners`), so two models of
+one KB can hold a piece of the same name (``category:mug``) without touching each
+other's facts. A blob is named after what it holds
 (:func:`perception.model_files.blob_name`), so a save changes the facts of the
 pieces that changed only, and the blobs the KB names, live or retracted, are
 kept (:func:`named_blobs`, :func:`perception.model_files.replaced`): an undone save
@@ -45,6 +48,24 @@ class FactChanges:
             tx.add_fact(subject, predicate, value, framework=framework)
 
 
+def owners(facts: list[dict], predicate: str) -> dict[int, Path]:
+    """The model directory each of ``facts`` (with ``created_tx``) belongs to, by id:
+    a ``predicate`` fact's is its blob's folder; another fact's is that of the blob
+    fact of its subject written in the same transaction (a piece's facts are
+    written together, :func:`fact_changes`). A fact with no such blob fact has none."""
+    at = {(f["subject"], f["created_tx"]): Path(f["object"]).parent
+          for f in facts if f["predicate"] == predicate}  # fmt: skip
+    return {f["id"]: at[key] for f in facts if (key := (f["subject"], f["created_tx"])) in at}
+
+
+def model_facts(kb, directory: Path, predicates: tuple[str, ...]) -> list[dict]:
+    """The ``predicates`` facts of ``kb``, live and retracted, that belong to the model
+    saved in ``directory`` (``predicates[0]`` names the blobs; :func:`owners`)."""
+    facts = [f for p in predicates for f in kb.facts(predicate=p, retracted=True)]
+    owner = owners(facts, predicates[0])
+    return [f for f in facts if owner.get(f["id"]) == directory]
+
+
 def fact_changes(
     kb,
     directory: Path,
@@ -53,17 +74,16 @@ def fact_changes(
     complete: bool = True,
 ) -> FactChanges:
     """The changes that make ``kb`` describe the model saved in ``directory``, whose
-    pieces' facts are ``current`` (``predicates[0]`` is the blob predicate): a
-    fact whose value changed is retracted and the new one added, and (when
-    ``current`` is ``complete``) the facts of a piece whose blob was in
-    ``directory`` but that the model no longer has are retracted. Another model's
-    facts about the same subject are left alone."""
-    live = {(f["subject"], f["predicate"]): f for p in predicates for f in kb.facts(predicate=p)}
-    ours = {subject for (subject, predicate), f in live.items()
-            if predicate == predicates[0] and Path(f["object"]).parent == directory}  # fmt: skip
-    gone = [f["id"] for key, f in live.items()
-            if complete and key[0] in ours and key not in current]  # fmt: skip
-    add = {key: value for key, value in current.items()
-           if key not in live or live[key]["object"] != value}  # fmt: skip
-    replaced = [live[key]["id"] for key in add if key in live]
-    return FactChanges(gone + replaced, add)
+    pieces' facts are ``current`` (``predicates[0]`` is the blob predicate): every
+    fact of a piece whose facts changed is retracted and written again, so that a
+    piece's facts share their transaction (:func:`owners`), and (when ``current``
+    is ``complete``) the facts of a piece that the model no longer has are
+    retracted. Another model's facts, of the same subject or not, are left alone."""
+    ours = model_facts(kb, directory, predicates)
+    live = {(f["subject"], f["predicate"]): f for f in ours if f["retracted_tx"] is None}
+    changed = {key[0] for key, value in current.items()
+               if key not in live or live[key]["object"] != value}  # fmt: skip
+    add = {key: value for key, value in current.items() if key[0] in changed}
+    retract = [f["id"] for key, f in live.items()
+               if key[0] in changed or (complete and key not in current)]  # fmt: skip
+    return FactChanges(retract, add)

@@ -46,7 +46,7 @@ from kb.errors import IntegrityError
 from perception import model_files
 from perception.agent import MODEL_FACTS, PerceptionAgent
 from perception.local_hdp import saved_categories
-from perception.model_facts import named_blobs
+from perception.model_facts import named_blobs, owners
 from perception.parts import PartSegmenter
 from perception.recognise import PART_MODEL, Recogniser, part_subject
 
@@ -139,16 +139,21 @@ def _stand_ins(kb, kind: SavedKind, txid: int) -> list[int]:
     (:class:`kb.errors.IntegrityError` naming the transaction to undo first):
     undoing ``txid`` would keep the later state, or bring back a second one."""
     facts = [f for p in kind.predicates for f in kb.facts(predicate=p, retracted=True)]
+    owner = owners(facts, kind.predicate)
     copies = set(kb.live_fact_copies(txid))
-    live: dict[tuple[str, str], list[dict]] = {}
+
+    def key(f: dict) -> tuple[Path | None, str, str]:
+        return owner.get(f["id"]), f["subject"], f["predicate"]
+
+    live: dict[tuple[Path | None, str, str], list[dict]] = {}
     for f in facts:
         if f["retracted_tx"] is None:
-            live.setdefault((f["subject"], f["predicate"]), []).append(f)
-    wrote = {(f["subject"], f["predicate"]): f for f in facts if f["created_tx"] == txid}
-    dropped = [(f["subject"], f["predicate"]) for f in facts if f["retracted_tx"] == txid]
+            live.setdefault(key(f), []).append(f)
+    wrote = {key(f): f for f in facts if f["created_tx"] == txid}
+    dropped = [key(f) for f in facts if f["retracted_tx"] == txid]
     stand_ins = []
-    for key in dict.fromkeys([*wrote, *dropped]):
-        ours, now = wrote.get(key), live.get(key, [])
+    for piece in dict.fromkeys([*wrote, *dropped]):
+        ours, now = wrote.get(piece), live.get(piece, [])
         if ours is not None and ours["retracted_tx"] is None:
             continue  # as txid left it: the undo retracts it
         other = [f for f in now if f["id"] not in copies]
@@ -160,7 +165,7 @@ def _stand_ins(kb, kind: SavedKind, txid: int) -> list[int]:
         raise IntegrityError(
             f"cannot undo: transaction {txid} is undone already, by {later}"
             if undid else
-            f"transaction {later} changed {key[0]} after transaction {txid}; "
+            f"transaction {later} changed {piece[1]} after transaction {txid}; "
             f"undo {later} first (`seewhy kb undo {later}`)"
         )  # fmt: skip
     return stand_ins
@@ -227,9 +232,9 @@ def _label(subject: str) -> str:
 def forgotten(kb, directory: str | Path) -> dict[str, int]:
     """The categories that the Local-HDP model in ``directory`` had and has no more
     (forgotten, or their first teach undone), each with the transaction that dropped
-    it: the one whose :func:`undo` brings it back. A transaction that gave the
-    category's facts to another model saved with the same KB dropped nothing of
-    this one."""
+    it: the one whose :func:`undo` brings it back. A transaction that wrote the
+    category anew dropped nothing; nor, in a KB written before two models could
+    hold one category, did the save of another model that took its facts over."""
     directory = Path(directory).resolve()
     every = blob_facts(kb, LOCAL_HDP)
     replaced = {(f["subject"], f["created_tx"]) for f in every}

@@ -230,27 +230,29 @@ def test_perceive_forget_drops_one_category_and_only_its_own_facts(tmp_path, goo
         cloud = str(good_dir / f"{cloud}.pcd")
         res = runner.invoke(app, ["perceive", "teach", label, cloud, *options])
         assert res.exit_code == 0, res.output
-    # ``other`` saved last: category:bwol's facts are now other's, and stay
+    # both models have a bwol, each with facts of its own
     asked = PerceptionAgent.load(mine).answer(read_cloud(good_dir / "vase.pcd").points)
     common = ["--model", str(mine), "--kb", kb_url, "--actor", "dr-typo"]
     with KnowledgeBase(kb_url) as kb:
         count = len(kb.transactions())
+        theirs = [f for f in kb.facts() if f["subject"] == "category:bwol"][-2:]
     res = runner.invoke(app, ["perceive", "forget", "bwol", *common])
     text = " ".join(res.output.split())
     assert res.exit_code == 0 and "forgot bwol (1 view); the model in" in text, text
-    assert text.endswith("knows bowl, vase")
+    assert text.endswith(f"knows bowl, vase `seewhy kb undo {count + 1}` brings bwol back"), text
     after = PerceptionAgent.load(mine).answer(read_cloud(good_dir / "vase.pcd").points)
     assert after.scores == {c: s for c, s in asked.scores.items() if c != "bwol"}
     with KnowledgeBase(kb_url) as kb:
-        blobs = {f["subject"]: Path(f["object"]) for f in kb.facts()
-                 if f["predicate"] == "local_hdp_model"}  # fmt: skip
-        assert blobs["category:bwol"].parent == other.resolve()
-        assert {s for s, b in blobs.items() if b.parent == mine.resolve()} == {
-            "category:bowl",
-            "category:vase",
-        }
-        # no fact changed: bwol's are other's, and bowl's and vase's blobs keep their names
-        assert len(kb.transactions()) == count
+        blobs = [(f["subject"], Path(f["object"]).parent) for f in kb.facts()
+                 if f["predicate"] == "local_hdp_model"]  # fmt: skip
+        assert sorted(blobs) == [
+            ("category:bowl", mine.resolve()),
+            ("category:bwol", other.resolve()),
+            ("category:vase", mine.resolve()),
+        ]
+        # other's bwol facts stay as they were; bowl's and vase's blobs keep their names
+        assert [f for f in kb.facts() if f["subject"] == "category:bwol"] == theirs
+        assert len(kb.transactions()) == count + 1
     res = runner.invoke(app, ["perceive", "forget", "bwol", *common[:1], str(other), *common[2:]])
     assert res.exit_code == 0 and "knows no category" in " ".join(res.output.split())
     with KnowledgeBase(kb_url) as kb:

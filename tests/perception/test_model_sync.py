@@ -35,12 +35,14 @@ def teach(where, views, category, kb, dictionary, n=None):
 
 
 def facts_of(kb, where: Path) -> dict[str, dict]:
-    """The live model facts of ``where``'s categories: label → {predicate: fact}."""
-    blobs = {f["subject"]: f for f in kb.facts(predicate=MODEL_FACTS[0])
-             if Path(f["object"]).parent == where.resolve()}  # fmt: skip
+    """The live model facts of ``where``'s categories: label → {predicate: fact}; a
+    category's facts are those written with its blob fact, in one transaction."""
+    live = [f for f in kb.facts(retracted=True) if f["retracted_tx"] is None]
+    blobs = {(f["subject"], f["created_tx"]) for f in live if f["predicate"] == MODEL_FACTS[0]
+             and Path(f["object"]).parent == where.resolve()}  # fmt: skip
     rows: dict[str, dict] = {}
-    for f in kb.facts():
-        if f["subject"] in blobs and f["predicate"] in MODEL_FACTS:
+    for f in live:
+        if (f["subject"], f["created_tx"]) in blobs and f["predicate"] in MODEL_FACTS:
             rows.setdefault(f["subject"].removeprefix("category:"), {})[f["predicate"]] = f
     return rows
 
@@ -258,3 +260,27 @@ def test_undoing_a_forget_after_the_category_was_taught_again_is_refused(
     with pytest.raises(IntegrityError, match=f"undo {again} first"):
         undo(kb, forgot)  # two plates, the forgotten one and the new one, cannot both be
     assert agrees(kb, where) == {"mug": 4, "plate": 2}
+
+
+def test_two_models_of_one_kb_keep_their_own_facts_of_a_shared_category(
+    tmp_path, views, kb, dictionary
+):
+    first, second = tmp_path / "first", tmp_path / "second"
+    taught_first = teach(first, views, "mug", kb, dictionary)
+    teach(first, views, "plate", kb, dictionary)
+    mug_first = facts_of(kb, first)["mug"]
+    taught_second = teach(second, views, "mug", kb, dictionary, n=2)
+
+    assert facts_of(kb, first)["mug"] == mug_first  # the second model left them alone
+    assert agrees(kb, first) == {"mug": 4, "plate": 4}
+    assert agrees(kb, second) == {"mug": 2}
+    assert [row["tx"] for row in model_changes(kb, first)] == [taught_first + 1, taught_first]
+    assert forgotten(kb, first) == {}
+
+    undo(kb, taught_second)  # drops the second model's mug only
+    assert agrees(kb, first) == {"mug": 4, "plate": 4}
+    assert agrees(kb, second) == {}
+    teach(second, views, "mug", kb, dictionary, n=1)
+    undo(kb, taught_first)  # not refused: the second model's teach changed its own mug
+    assert agrees(kb, first) == {"plate": 4}
+    assert agrees(kb, second) == {"mug": 1}
