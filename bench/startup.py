@@ -52,7 +52,10 @@ def main() -> None:
     ap.add_argument("--json", help="write {command: {seconds, ratio}} to this file")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        argvs = commands(f"sqlite:///{Path(tmp) / 'kb.db'}")
+        kb_url = f"sqlite:///{Path(tmp) / 'kb.db'}"
+        init = [sys.executable, "-m", "ui.cli", "kb", "init", "--kb", kb_url]
+        subprocess.run(init, check=True, capture_output=True)  # `kb list` reads a KB
+        argvs = commands(kb_url)
         timed = {name: fastest(argv, args.rounds) for name, argv in argvs.items()}
     table = Table(title=f"start-up, fastest of {args.rounds} runs")
     for col in ("command", "seconds", f"× {PEER}"):

@@ -63,6 +63,19 @@ def shown_url(url: str) -> str:
         return url
 
 
+def sqlite_file(url: str) -> str | None:
+    """The database file of an SQLite ``url`` (None for another database, an in-memory
+    one, a ``file:`` URI or no URL at all)."""
+    try:
+        parsed = make_url(url)
+    except ArgumentError:
+        return None
+    database = parsed.database
+    if parsed.get_backend_name() != "sqlite" or database in (None, "", ":memory:"):
+        return None
+    return None if database.startswith("file:") else database
+
+
 def make_engine(url: str) -> Engine:
     """An engine with the KB's connection settings for ``url``."""
     if url.startswith("sqlite"):

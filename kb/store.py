@@ -35,6 +35,7 @@ from kb.engine import (
     read_connection,
     resolve_url,
     shown_url,
+    sqlite_file,
     with_retry,
     write_connection,
 )
@@ -53,7 +54,7 @@ from kb.formats.document import (
     Document,
     RelationRecord,
 )
-from kb.migrations import migrate
+from kb.migrations import current_version, migrate
 from reasoning.framework import AF, BAF
 
 SUMMARY_LIMIT = 100  # names listed in one summarised change-log entry
@@ -857,14 +858,27 @@ def _int_columns(rows: Sequence[Sequence[int]], width: int) -> list[np.ndarray]:
     return [flat[i::width] for i in range(width)]
 
 
+def _no_kb(url: str) -> str:
+    return f"no knowledge base at {shown_url(url)} (`seewhy kb init --kb URL` makes one)"
+
+
 class KnowledgeBase:
     """A seewhy knowledge base at ``url`` (default ``$SEEWHY_KB`` or ``sqlite:///seewhy.db``)."""
 
-    def __init__(self, url: str | None = None) -> None:
+    def __init__(self, url: str | None = None, *, existing: bool = False) -> None:
+        """Open (creating or upgrading its schema) the KB at ``url``; with ``existing``
+        a KB that has no schema yet is refused (:class:`NotFoundError`) and nothing is
+        created, not even an SQLite file: what a command that only reads or changes
+        what is there wants, so that a mistyped URL is not an empty KB."""
         self.url = resolve_url(url)
+        if existing and (path := sqlite_file(self.url)) and not os.path.isfile(path):
+            raise NotFoundError(_no_kb(self.url))
         try:
             self.engine = make_engine(self.url)
-            with_retry(self._migrate)
+            with_retry(lambda: self._migrate(existing))
+        except NotFoundError:
+            self.engine.dispose()
+            raise
         except (ArgumentError, NoSuchModuleError, OperationalError) as exc:
             reason = getattr(exc, "orig", None) or exc
             raise UnavailableError(f"cannot open the KB {shown_url(self.url)}: {reason}") from exc
@@ -874,8 +888,10 @@ class KnowledgeBase:
                 " not installed (seewhy's setup installs the sqlite and postgresql ones)"
             ) from exc
 
-    def _migrate(self) -> None:
+    def _migrate(self, existing: bool) -> None:
         with write_connection(self.engine) as conn:
+            if existing and current_version(conn) == 0:
+                raise NotFoundError(_no_kb(self.url))
             migrate(conn)
 
     def close(self) -> None:

@@ -49,7 +49,7 @@ def ui(
     """Start the expert app on the KB.
 
     Pages: Graph, Why, Inject, History, Export, Regress, See, Categories, Facts."""
-    with user_errors(), open_kb(kb) as store:
+    with user_errors(), open_kb(kb, create=True) as store:
         url = store.url
     env = {**os.environ, "SEEWHY_KB": url}
     command = streamlit_command(port, address, headless)

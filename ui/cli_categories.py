@@ -250,7 +250,7 @@ def changes(
     with user_errors():
         if not PerceptionAgent.saved_in(model):  # before the KB is opened (or created)
             raise FileNotFoundError(f"no perception model in {model}")
-        with KnowledgeBase(kb) as store:
+        with KnowledgeBase(kb, existing=True) as store:
             rows = model_changes(store, model)
     if as_json:
         typer.echo(json.dumps(rows, indent=1))

@@ -36,6 +36,8 @@ KbUrl = Annotated[
     str | None,
     typer.Option("--kb", envvar="SEEWHY_KB", help="KB URL (default sqlite:///seewhy.db)."),
 ]
+DEFAULT_FRAMEWORK = "default"
+"""The framework of the commands that are given none."""
 FrameworkName = Annotated[str, typer.Option("--framework", "-F", help="Framework name.")]
 Actor = Annotated[str | None, typer.Option(help="Who makes the change (default: login).")]
 Note = Annotated[str | None, typer.Option(help="Why the change is made.")]
@@ -77,14 +79,16 @@ def require_folder(path: Path | None, option: str) -> None:
         raise typer.BadParameter(f"{path} is a file, not a directory", param_hint=option)
 
 
-def open_kb(url: str | None) -> KnowledgeBase:
-    return KnowledgeBase(url)
+def open_kb(url: str | None, *, create: bool = False) -> KnowledgeBase:
+    """The KB at ``url``; one that is not there yet is made only with ``create`` (the
+    commands that add to it), else refused, so that a mistyped URL is no empty KB."""
+    return KnowledgeBase(url, existing=not create)
 
 
 @app.command("init")
 def init(kb: KbUrl = None) -> None:
     """Create (or upgrade) the knowledge base schema."""
-    with user_errors(), open_kb(kb) as store:
+    with user_errors(), open_kb(kb, create=True) as store:
         out.print(f"knowledge base ready at [bold]{store.url}[/]")
 
 
@@ -102,7 +106,7 @@ def import_(
     note: Note = None,
 ) -> None:
     """Import a framework file in one transaction (all or nothing)."""
-    with user_errors(), open_kb(kb) as store:
+    with user_errors(), open_kb(kb, create=True) as store:
         doc = formats.read_document(file, fmt)
         name = framework or (doc.name if doc.name != "default" else file.stem)
         txid = store.import_document(doc, name, actor=actor, note=note or f"import {file}")
@@ -115,7 +119,7 @@ def import_(
 @app.command("export")
 def export(
     kb: KbUrl = None,
-    framework: FrameworkName = "default",
+    framework: FrameworkName = DEFAULT_FRAMEWORK,
     fmt: Annotated[str, typer.Option("--format", "-f", help="Output format.")] = "json",
     output: Annotated[
         Path | None, typer.Option("--output", "-o", help="File (else stdout).")
@@ -136,7 +140,7 @@ def export(
 def add_argument(
     name: str,
     kb: KbUrl = None,
-    framework: FrameworkName = "default",
+    framework: FrameworkName = DEFAULT_FRAMEWORK,
     label: Annotated[str | None, typer.Option(help="Readable label.")] = None,
     premise: Annotated[
         list[str] | None, typer.Option(help="A premise / precondition item (repeatable).")
@@ -150,7 +154,7 @@ def add_argument(
     expected_revision: Revision = None,
 ) -> None:
     """Add an argument (the framework is created on first use)."""
-    with user_errors(), open_kb(kb) as store:
+    with user_errors(), open_kb(kb, create=True) as store:
         txid = store.add_argument(
             framework, name, label=label, premises=tuple(premise or ()), conclusion=conclusion,
             weight=weight, kind=kind, source=source, actor=actor, note=note,
@@ -166,7 +170,7 @@ def _register_relation_commands(kind: str) -> None:
         src: str,
         dst: str,
         kb: KbUrl = None,
-        framework: FrameworkName = "default",
+        framework: FrameworkName = DEFAULT_FRAMEWORK,
         weight: Annotated[float | None, typer.Option(help="Relation weight.")] = None,
         actor: Actor = None,
         note: Note = None,
@@ -183,7 +187,7 @@ def _register_relation_commands(kind: str) -> None:
         src: str,
         dst: str,
         kb: KbUrl = None,
-        framework: FrameworkName = "default",
+        framework: FrameworkName = DEFAULT_FRAMEWORK,
         actor: Actor = None,
         note: Note = None,
         expected_revision: Revision = None,
@@ -207,7 +211,7 @@ for _kind in ("attack", "support"):
 def retract_argument(
     name: str,
     kb: KbUrl = None,
-    framework: FrameworkName = "default",
+    framework: FrameworkName = DEFAULT_FRAMEWORK,
     actor: Actor = None,
     note: Note = None,
     expected_revision: Revision = None,

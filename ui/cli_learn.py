@@ -195,7 +195,7 @@ def why(
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
     """Explain the saved learner's prediction for INSTANCE in terms of its arguments."""
-    with bad_input("seewhy learner why"), KnowledgeBase(kb) as store:
+    with bad_input("seewhy learner why"), KnowledgeBase(kb, existing=True) as store:
         learner = _load(store, framework)
         explanation = explain_prediction(learner, parse_instance(instance))
     typer.echo(explanation.to_json() if as_json else explanation.to_text())

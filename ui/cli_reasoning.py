@@ -18,10 +18,11 @@ from rich.panel import Panel
 from rich.table import Table
 from rich.text import Text
 
+from kb.errors import NotFoundError
 from kb.formats import read_framework
 from reasoning import AF
 from reasoning.explain import MODES, ExplanationError, explain
-from ui.cli_kb import require_directory
+from ui.cli_kb import DEFAULT_FRAMEWORK, require_directory
 from ui.iccma import ENGINES, BadInput, EngineOption, bad_input, check_choice, solve
 from ui.regress import Report, SuiteError, kb_snapshot, run_suite
 
@@ -39,7 +40,10 @@ def why(
         str | None, typer.Option("-fo", "--format", help="File format (default: detected).")
     ] = None,
     framework: Annotated[
-        str | None, typer.Option("--framework", "-F", help="Framework name in the KB.")
+        str | None,
+        typer.Option(
+            "--framework", "-F", help="Framework name in the KB (default: default, as kb add's)."
+        ),
     ] = None,
     kb: Annotated[
         str | None,
@@ -89,7 +93,7 @@ def _why_object(name: str, url: str | None, as_json: bool, framework_given: bool
     with bad_input("seewhy why"):
         if framework_given:
             raise BadInput("--object explains a recognised object of the KB; it takes no -f or -F")
-        with KnowledgeBase(url) as kb:
+        with KnowledgeBase(url, existing=True) as kb:
             explained = explain_recorded(kb, name)
     if as_json:
         typer.echo(json.dumps(explained.to_dict(), indent=2))
@@ -108,12 +112,26 @@ def _why_object(name: str, url: str | None, as_json: bool, framework_given: bool
 def _framework(
     file: Path | None, fmt: str | None, name: str | None, url: str | None, revision: int | None
 ) -> AF:
-    """The framework named on the command line: a file (``-f``) or a KB framework."""
-    if (file is None) == (name is None):
-        raise BadInput("give either -f FILE or --framework NAME (with --kb URL)")
+    """The framework named on the command line: a file (``-f``) or a KB framework
+    (``-F``; without either, the KB's ``default``, where ``kb add`` puts arguments)."""
+    if file is not None and name is not None:
+        raise BadInput("give either -f FILE or --framework NAME (with --kb URL), not both")
     if file is not None:
         return read_framework(file, fmt)
-    return kb_snapshot(url, name, revision)
+    name = name or DEFAULT_FRAMEWORK
+    try:
+        return kb_snapshot(url, name, revision)
+    except NotFoundError as exc:
+        from kb.store import KnowledgeBase
+
+        with KnowledgeBase(url, existing=True) as kb:
+            names = [f["name"] for f in kb.frameworks()]
+        if name in names:
+            raise  # another thing is not there (a revision)
+        raise BadInput(
+            f"{exc}; name one with -F (the KB's frameworks: {', '.join(names) or 'none'}) "
+            "or give -f FILE"
+        ) from None
 
 
 def regress(

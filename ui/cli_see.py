@@ -166,7 +166,7 @@ def see(
     require_directory(png, "--png")
     with user_errors():
         read = read_view(cloud)
-        with KnowledgeBase(kb) as store:
+        with KnowledgeBase(kb, existing=True) as store:
             try:
                 recogniser = Recogniser.load(model, store)
             except (FileNotFoundError, NotFoundError) as exc:

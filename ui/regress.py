@@ -298,7 +298,7 @@ def kb_snapshot(url: str | None, framework: str, revision: int | None = None) ->
     """The framework ``framework`` of the KB at ``url``, as of ``revision`` (default latest)."""
     from kb.store import KnowledgeBase
 
-    with KnowledgeBase(url) as kb:
+    with KnowledgeBase(url, existing=True) as kb:
         return kb.snapshot(framework, at_revision=revision)
 
 

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import os
+
 import pytest
 
+from kb.engine import sqlite_file
 from kb.errors import DuplicateError, IntegrityError, NotFoundError, StaleRevisionError
 from kb.formats.document import ArgumentRecord, Document, RelationRecord
 from kb.store import KnowledgeBase
@@ -15,6 +18,18 @@ def small(kb: KnowledgeBase, name: str = "f") -> None:
         kb.add_argument(name, a)
     kb.add_attack(name, "a", "b")
     kb.add_attack(name, "b", "c")
+
+
+def test_a_kb_not_there_is_refused_when_it_must_exist_and_nothing_is_made(kb_url, content):
+    with pytest.raises(NotFoundError, match="no knowledge base at .*`seewhy kb init"):
+        KnowledgeBase(kb_url, existing=True)
+    file = sqlite_file(kb_url)
+    assert file is None or not os.path.exists(file)  # no SQLite file made
+    assert content() == {}  # and no table
+    with KnowledgeBase(kb_url) as kb:
+        kb.add_argument("f", "a")
+    with KnowledgeBase(kb_url, existing=True) as kb:
+        assert [a.name for a in kb.arguments("f")] == ["a"]
 
 
 def test_snapshot_is_the_reasoning_value(kb):

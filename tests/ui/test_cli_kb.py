@@ -138,9 +138,34 @@ def test_demo_runs_twice_on_the_same_kb(kb_url, tmp_path):
 
 
 def test_a_kb_that_cannot_be_opened_is_one_line_and_exit_2(tmp_path):
-    res = kb_cmd(f"sqlite:///{tmp_path / 'no' / 'such' / 'kb.db'}", "list")
+    res = kb_cmd(f"sqlite:///{tmp_path / 'no' / 'such' / 'kb.db'}", "add", "argument", "a")
     assert res.exit_code == 2
     assert "error: cannot open the KB sqlite:///" in res.output and "Traceback" not in res.output
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["kb", "list"],
+        ["kb", "facts"],
+        ["kb", "history"],
+        ["kb", "export", "-F", "default"],
+        ["kb", "undo", "1"],
+        ["kb", "retract", "argument", "a"],
+        ["kb", "add", "attack", "a", "b"],
+        ["why", "a"],
+        ["why", "o", "--object"],
+        ["learner", "why", "-F", "abl", "--instance", "x=1"],
+    ],
+)
+def test_a_mistyped_kb_is_refused_by_what_reads_it_and_not_made(tmp_path, command):
+    url = f"sqlite:///{tmp_path / 'typo.db'}"
+    res = runner.invoke(app, [*command, "--kb", url])
+    assert res.exit_code == 2, res.output
+    assert f"no knowledge base at {url} (`seewhy kb init --kb URL` makes one)" in res.output
+    assert list(tmp_path.iterdir()) == []
+    assert kb_cmd(url, "init").exit_code == 0  # what makes one
+    assert kb_cmd(url, "list").exit_code == 0
 
 
 def test_a_long_fact_object_is_cut_in_the_table_and_whole_in_json(kb_url):

@@ -73,7 +73,6 @@ def test_explains_a_kb_framework_at_a_revision(kb, kb_url):
         (["why", "z", "-f", "{f}"], "not in the framework"),
         (["why", "a", "--semantics", "SST", "-f", "{f}"], "SST"),
         (["why", "a", "--mode", "sometimes", "-f", "{f}"], "sometimes"),
-        (["why", "a"], "either -f FILE or --framework"),
         (["why", "a", "-f", "{f}", "--framework", "x"], "either -f FILE or --framework"),
         (["why", "a", "-f", "{missing}"], "missing"),
     ],
@@ -85,7 +84,25 @@ def test_bad_input_exits_2(fig21, tmp_path, args, message):
     assert message in result.stderr
 
 
-def test_unknown_kb_framework_exits_2(kb_url):
+def test_unknown_kb_framework_exits_2_naming_those_there(kb, kb_url):
+    kb.import_document(parse(FIG21, "apx"), "fig")
     result = runner.invoke(app, ["why", "a", "--framework", "nope", "--kb", kb_url])
     assert result.exit_code == 2
-    assert "nope" in result.stderr
+    assert "no framework named 'nope'; name one with -F (the KB's frameworks: fig)" in " ".join(
+        result.stderr.split()
+    )
+    result = runner.invoke(app, ["why", "a", "--kb", kb_url])  # default: where kb add puts them
+    assert result.exit_code == 2
+    assert "no framework named 'default'; name one with -F (the KB's frameworks: fig)" in " ".join(
+        result.stderr.split()
+    )
+
+
+def test_without_a_framework_why_explains_the_kbs_default_one(kb_url):
+    for args in (["argument", "a"], ["argument", "b"], ["attack", "b", "a"]):
+        assert runner.invoke(app, ["kb", "add", *args, "--kb", kb_url]).exit_code == 0
+    result = runner.invoke(app, ["why", "a", "--kb", kb_url, "--json"])
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["accepted"] is False
+    named = runner.invoke(app, ["why", "a", "-F", "default", "--kb", kb_url, "--json"])
+    assert named.stdout == result.stdout
