@@ -323,7 +323,7 @@ def demo(
             f"SEEWHY_PERCEIVE_MODEL={out_dir / 'perceive-model'} seewhy ui --kb {store.url}[/]"
         )
         out.print("more: [bold]seewhy kb list[/], [bold]seewhy why c -s GR -F thesis-fig2.1[/], "
-                  "[bold]seewhy solve -p EE-PR -f data/examples/fig2_1.apx[/], "
+                  f"[bold]seewhy solve -p EE-PR -f {_shown(EXAMPLES / 'fig2_1.apx')}[/], "
                   "[bold]seewhy see --help[/], [bold]seewhy why demo-mug-occluded --object[/], "
                   "[bold]seewhy kb facts[/], "
                   f"[bold]seewhy perceive ask {_shown(REAL_SCANS / 'vase.pcd')} "
