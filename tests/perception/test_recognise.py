@@ -202,6 +202,10 @@ def test_cli_train_then_see(tmp_path) -> None:
     assert res.exit_code == 2 and "broken-model: cannot read the saved model: a file lacks" in text
     other = f"sqlite:///{tmp_path / 'other.db'}"
     res = runner.invoke(app, ["see", mug, "--model", model, "--kb", other])
+    assert res.exit_code == 2 and f"no knowledge base at {other}" in res.output
+    assert not (tmp_path / "other.db").exists()
+    KnowledgeBase(other).close()
+    res = runner.invoke(app, ["see", mug, "--model", model, "--kb", other])
     assert res.exit_code == 2 and "no framework 'see:aabl'" in res.output
     assert "seewhy see-train" in res.output and "Traceback" not in res.output
     with KnowledgeBase(kb) as store:
