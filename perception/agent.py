@@ -68,7 +68,8 @@ def _record_earlier(kb, directory: Path, actor: str | None) -> None:
     not to nothing. A category whose blob a retracted fact of ``kb`` names is left
     out: the KB dropped it (an undo of its first teach, which the save follows), so
     it was not saved without. Another model's facts of the same category do not
-    count (:func:`perception.model_facts.owners`)."""
+    count (:func:`perception.model_facts.owners`), but those of this model before
+    it was moved here go (:func:`perception.model_facts.fact_changes`)."""
     if not PerceptionAgent.saved_in(directory):
         return
     facts = kb.facts(predicate=MODEL_FACTS[0], retracted=True)
@@ -90,6 +91,8 @@ def _record_earlier(kb, directory: Path, actor: str | None) -> None:
     earlier = _model_facts(directory, blobs, views)
     changes = fact_changes(kb, directory, earlier, MODEL_FACTS, complete=False)
     note = "perception model recorded as it was saved before, without this KB"
+    if changes.moved_from:
+        note = f"perception model moved here from {', '.join(map(str, changes.moved_from))}"
     with kb.transaction(actor, source="perception", note=note) as tx:
         changes.write(tx)
 

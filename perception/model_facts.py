@@ -32,10 +32,12 @@ def named_blobs(kb, directory: Path, predicate: str) -> list[Path]:
 @dataclass(frozen=True)
 class FactChanges:
     """What a save changes in the KB: live facts to retract (their ids) and
-    ``(subject, predicate) → object`` facts to add."""
+    ``(subject, predicate) → object`` facts to add; ``moved_from``: the folders the
+    model was moved from, whose facts go with it (:func:`fact_changes`)."""
 
     retract: list[int]
     add: dict[tuple[str, str], str]
+    moved_from: tuple[Path, ...] = ()
 
     def __bool__(self) -> bool:
         return bool(self.retract or self.add)
@@ -78,12 +80,24 @@ def fact_changes(
     fact of a piece whose facts changed is retracted and written again, so that a
     piece's facts share their transaction (:func:`owners`), and (when ``current``
     is ``complete``) the facts of a piece that the model no longer has are
-    retracted. Another model's facts, of the same subject or not, are left alone."""
-    ours = model_facts(kb, directory, predicates)
-    live = {(f["subject"], f["predicate"]): f for f in ours if f["retracted_tx"] is None}
+    retracted. Another model's facts, of the same subject or not, are left alone,
+    but for a model moved here: a live fact naming a blob that is no longer where
+    it says, of a piece whose blob of that name (names are digests of what a blob
+    holds) is in ``directory`` now, goes with the piece's other facts."""
+    facts = [f for p in predicates for f in kb.facts(predicate=p, retracted=True)]
+    owner = owners(facts, predicates[0])
+    live = [f for f in facts if f["retracted_tx"] is None]
+    ours = {(f["subject"], f["predicate"]): f for f in live if owner.get(f["id"]) == directory}
     changed = {key[0] for key, value in current.items()
-               if key not in live or live[key]["object"] != value}  # fmt: skip
+               if key not in ours or ours[key]["object"] != value}  # fmt: skip
     add = {key: value for key, value in current.items() if key[0] in changed}
-    retract = [f["id"] for key, f in live.items()
+    retract = [f["id"] for key, f in ours.items()
                if key[0] in changed or (complete and key not in current)]  # fmt: skip
-    return FactChanges(retract, add)
+    blobs = {subject: Path(value).name for (subject, predicate), value in add.items()
+             if predicate == predicates[0]}  # fmt: skip
+    moved = {(owner[f["id"]], f["subject"]) for f in live
+             if f["predicate"] == predicates[0] and owner[f["id"]] != directory
+             and blobs.get(f["subject"]) == Path(f["object"]).name
+             and not Path(f["object"]).exists()}  # fmt: skip
+    retract += [f["id"] for f in live if (owner.get(f["id"]), f["subject"]) in moved]
+    return FactChanges(retract, add, tuple(sorted({folder for folder, _ in moved})))

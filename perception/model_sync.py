@@ -111,6 +111,7 @@ def undo(kb, txid: int, **meta) -> int:
         for kind in KINDS:
             facts = blob_facts(kb, kind)  # again, now that no teacher can save
             touched = _touched(kind, facts, txid)
+            _refuse_gone(kind, facts, txid, touched)
             if not touched:
                 continue
             copies += _stand_ins(kb, kind, txid)
@@ -173,13 +174,18 @@ def _stand_ins(kb, kind: SavedKind, txid: int) -> list[int]:
 
 def retract_fact(kb, fact_id: int, **meta) -> int:
     """Retract the live fact ``fact_id`` (``meta``: actor, note, source), unless it
-    describes a saved model (:class:`kb.errors.IntegrityError` saying how to drop
-    that piece instead); returns the transaction's id."""
-    for predicate in (*MODEL_FACTS, PART_MODEL):
-        for f in kb.facts(predicate=predicate, retracted=True):
-            if f["id"] == fact_id and f["retracted_tx"] is None:
+    describes a model that its directory still holds (:class:`kb.errors.IntegrityError`
+    saying how to drop that piece instead; the facts of a model removed can go);
+    returns the transaction's id."""
+    for kind in KINDS:
+        facts = [f for p in kind.predicates for f in kb.facts(predicate=p, retracted=True)]
+        owner = owners(facts, kind.predicate)
+        for f in facts:
+            if f["id"] != fact_id or f["retracted_tx"] is not None:
+                continue
+            if fact_id in owner and kind.saved_in(owner[fact_id]):
                 raise IntegrityError(
-                    f"fact {fact_id} ({f['subject']} {predicate}) describes a saved model, "
+                    f"fact {fact_id} ({f['subject']} {f['predicate']}) describes a saved model, "
                     "which would keep what the fact says; forget a category with `seewhy "
                     f"perceive forget`, or undo the teach that wrote it: `seewhy kb undo "
                     f"{f['created_tx']}`"
@@ -254,11 +260,25 @@ def blob_facts(kb, kind: SavedKind) -> list[dict]:
     return kb.facts(predicate=kind.predicate, retracted=True)
 
 
+def _named(facts: list[dict], txid: int) -> set[Path]:
+    """The directories of the blobs whose facts transaction ``txid`` wrote or retracted."""
+    return {Path(f["object"]).parent for f in facts if txid in (f["created_tx"], f["retracted_tx"])}
+
+
 def _touched(kind: SavedKind, facts: list[dict], txid: int) -> list[Path]:
     """The saved models' directories holding a blob that transaction ``txid`` named."""
-    changed = [f for f in facts if txid in (f["created_tx"], f["retracted_tx"])]
-    named = {Path(f["object"]).parent for f in changed}
-    return sorted(d for d in named if kind.saved_in(d))
+    return sorted(d for d in _named(facts, txid) if kind.saved_in(d))
+
+
+def _refuse_gone(kind: SavedKind, facts: list[dict], txid: int, touched: list[Path]) -> None:
+    """Refuse to undo ``txid`` when it changed a model that its directory holds no
+    more (:class:`kb.errors.IntegrityError`): the undo could not take the model along."""
+    for directory in sorted(_named(facts, txid) - set(touched)):
+        raise IntegrityError(
+            f"cannot undo: transaction {txid} changed the model in {directory}, which holds "
+            "none now. A model moved elsewhere takes its facts along at its first save there; "
+            "the facts of one removed can be retracted (`seewhy kb retract fact`)"
+        )
 
 
 def _named_after_undo(

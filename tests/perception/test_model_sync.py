@@ -2,6 +2,7 @@
 model directory along; a model's fact is not retracted on its own."""
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -284,3 +285,42 @@ def test_two_models_of_one_kb_keep_their_own_facts_of_a_shared_category(
     undo(kb, taught_first)  # not refused: the second model's teach changed its own mug
     assert agrees(kb, first) == {"plate": 4}
     assert agrees(kb, second) == {"mug": 1}
+
+
+def test_a_moved_model_takes_its_facts_along_and_its_old_undos_are_refused(
+    tmp_path, views, kb, dictionary
+):
+    where, moved = tmp_path / "model", tmp_path / "moved"
+    first = teach(where, views, "mug", kb, dictionary, n=2)
+    teach(where, views, "plate", kb, dictionary)
+    where.rename(moved)
+    taught = teach(moved, views, "mug", kb, dictionary, n=3)  # one more view than before
+
+    assert facts_of(kb, where) == {}  # no fact names the old place any more
+    assert agrees(kb, moved) == {"mug": 5, "plate": 4}
+    record = kb.transactions()[-2]
+    assert record.note == f"perception model moved here from {where.resolve()}"
+    with pytest.raises(
+        IntegrityError,
+        match=f"transaction {first} changed the model in .*model, which holds none now",
+    ):
+        undo(kb, first)
+    with pytest.raises(IntegrityError, match="which holds none now"):
+        undo(kb, record.txid)  # would take the facts back to where the model is not
+    undo(kb, taught)  # the undo of a teach in the new place takes the model along
+    assert agrees(kb, moved) == {"mug": 2, "plate": 4}
+
+
+def test_a_removed_models_facts_can_be_retracted_but_its_teach_not_undone(
+    tmp_path, views, kb, dictionary
+):
+    where = tmp_path / "model"
+    taught = teach(where, views, "mug", kb, dictionary)
+    blob = facts_of(kb, where)["mug"]["local_hdp_model"]
+    with pytest.raises(IntegrityError, match="describes a saved model"):
+        retract_fact(kb, blob["id"])
+    shutil.rmtree(where)
+    with pytest.raises(IntegrityError, match="which holds none now"):
+        undo(kb, taught)
+    retract_fact(kb, blob["id"], actor="tidy")
+    assert [f["predicate"] for f in kb.facts()] == ["taught_views"]
