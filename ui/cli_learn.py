@@ -165,7 +165,7 @@ def _load(kb: KnowledgeBase, name: str) -> ABL | AABL:
 @learner_app.command("train")
 def train(
     framework: Annotated[str, typer.Option("--framework", "-F", help="Learner framework.")],
-    method: Annotated[str, typer.Option(help="abl or aabl.")] = "aabl",
+    method: Annotated[str, typer.Option(help=f"{', '.join(LEARNERS)}.")] = "aabl",
     scenario: Annotated[str, typer.Option(help="1, 2, 3, spect, mushroom or locations:N.")] = "1",
     attempts: Annotated[int, typer.Option(min=1, help="Attempts to learn from.")] = 200,
     seed: Annotated[int, typer.Option(help="Seed.")] = 0,
@@ -174,7 +174,7 @@ def train(
     """Train a learner on one run of a scenario and checkpoint it to the KB."""
     with bad_input("seewhy learner train"):
         if method not in LEARNERS:
-            raise BadInput("method must be abl or aabl")
+            raise BadInput(f"--method must be one of {', '.join(LEARNERS)}, not {method!r}")
         task = Task(scenario, 1, attempts, seed)
         try:
             stream = task.stream(0)

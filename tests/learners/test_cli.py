@@ -94,6 +94,9 @@ def test_learner_train_names_an_unknown_scenario(kb_url):
     )
     assert res.exit_code == 2
     assert "unknown scenario '9'" in res.output and "Traceback" not in res.output
+    res = CliRunner().invoke(app, ["learner", "train", "-F", "l", "--method", "ht", "--kb", kb_url])
+    assert res.exit_code == 2
+    assert "--method must be one of abl, aabl, abl-eps, not 'ht'" in " ".join(res.output.split())
 
 
 def test_learn_refuses_a_directory_as_its_json_file_before_running(tmp_path):
