@@ -36,7 +36,14 @@ from perception.local_hdp import known_categories
 from perception.model_sync import LOCAL_HDP, forgotten, last_written, model_changes
 from perception.render import render_segmentations, word_leaning
 from perception.word_evidence import WordEvidence
-from ui.cli_kb import Actor, JsonFlag, require_directory, require_folder, user_errors
+from ui.cli_kb import (
+    Actor,
+    JsonFlag,
+    require_directory,
+    require_folder,
+    shown_time,
+    user_errors,
+)
 from ui.cli_learn import KbUrl
 
 out = Console()
@@ -255,9 +262,10 @@ def changes(
     if as_json:
         typer.echo(json.dumps(rows, indent=1))
         return
-    table = Table("tx", "time", "actor", "change", "note", box=None)
+    table = Table("tx", "time (UTC)", "actor", "change", "note", box=None)
     for row in rows:
-        table.add_row(*(str(row[key]) for key in ("tx", "time", "actor", "change", "note")))
+        table.add_row(str(row["tx"]), shown_time(row["time"]),
+                      *(str(row[key]) for key in ("actor", "change", "note")))  # fmt: skip
     out.print(table if rows else f"no transaction of this KB changed {model}")
 
 

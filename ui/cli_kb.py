@@ -337,12 +337,21 @@ def history(
         if as_json:
             typer.echo(json.dumps([asdict(e) for e in entries], indent=2))
             return
-        table = Table("seq", "tx", "time", "actor", "op", "framework", "detail", title="history")
+        table = Table("seq", "tx", "time (UTC)", "actor", title="history")
+        table.add_column("op", overflow="fold")  # an identifier: folded, not cut
+        table.add_column("framework")
+        table.add_column("detail")
         for e in entries:
             detail = e.after if e.after is not None else e.before
-            table.add_row(str(e.seq), str(e.txid), e.time[:19], e.actor, e.op, e.framework or "",
-                          _brief(detail))  # fmt: skip
+            table.add_row(str(e.seq), str(e.txid), shown_time(e.time), e.actor, e.op,
+                          e.framework or "", _brief(detail))  # fmt: skip
         out.print(table)
+
+
+def shown_time(iso: str) -> str:
+    """A change's ISO time (UTC) to the second, as a table shows it: ``2026-12-18
+    12:43:15``, which a narrow column wraps between the date and the time."""
+    return iso[:19].replace("T", " ")
 
 
 def _brief(detail: object) -> str:

@@ -313,15 +313,19 @@ def test_kb_undo_of_a_forget_brings_the_category_back(tmp_path, good_dir):
     rows = json.loads(res.stdout)
     assert [r["change"] for r in rows[:2]] == [f"undid {forgot}: updated plate", "dropped plate"]
     res = runner.invoke(app, ["perceive", "changes", *common])  # the same rows as a table
-    assert res.exit_code == 0 and res.stdout.split()[:5] == [
+    assert res.exit_code == 0 and res.stdout.split()[:6] == [
         "tx",
         "time",
+        "(UTC)",
         "actor",
         "change",
         "note",
     ]
-    txids = [line.split()[0] for line in res.stdout.splitlines()[1:] if line[:4].strip()]
-    assert txids == [str(r["tx"]) for r in rows]
+    lines = [line.split() for line in res.stdout.splitlines()[1:] if line[:4].strip()]
+    assert [line[0] for line in lines] == [str(r["tx"]) for r in rows]
+    assert [" ".join(line[1:3]) for line in lines] == [
+        r["time"][:19].replace("T", " ") for r in rows
+    ]
     assert again.scores == asked.scores
     with KnowledgeBase(kb_url) as kb:
         blob_fact = kb.facts(predicate="local_hdp_model")[0]["id"]
