@@ -81,9 +81,9 @@ def fact_changes(
     piece's facts share their transaction (:func:`owners`), and (when ``current``
     is ``complete``) the facts of a piece that the model no longer has are
     retracted. Another model's facts, of the same subject or not, are left alone,
-    but for a model moved here: a live fact naming a blob that is no longer where
-    it says, of a piece whose blob of that name (names are digests of what a blob
-    holds) is in ``directory`` now, goes with the piece's other facts."""
+    but for those of a model moved here: when a live fact names a blob that is no
+    longer where it says and whose name (a digest of what the blob holds) is one of
+    ``current``'s, every live fact of that folder's model goes."""
     facts = [f for p in predicates for f in kb.facts(predicate=p, retracted=True)]
     owner = owners(facts, predicates[0])
     live = [f for f in facts if f["retracted_tx"] is None]
@@ -93,11 +93,10 @@ def fact_changes(
     add = {key: value for key, value in current.items() if key[0] in changed}
     retract = [f["id"] for key, f in ours.items()
                if key[0] in changed or (complete and key not in current)]  # fmt: skip
-    blobs = {subject: Path(value).name for (subject, predicate), value in add.items()
+    blobs = {Path(value).name for (_, predicate), value in current.items()
              if predicate == predicates[0]}  # fmt: skip
-    moved = {(owner[f["id"]], f["subject"]) for f in live
+    moved = {owner[f["id"]] for f in live
              if f["predicate"] == predicates[0] and owner[f["id"]] != directory
-             and blobs.get(f["subject"]) == Path(f["object"]).name
-             and not Path(f["object"]).exists()}  # fmt: skip
-    retract += [f["id"] for f in live if (owner.get(f["id"]), f["subject"]) in moved]
-    return FactChanges(retract, add, tuple(sorted({folder for folder, _ in moved})))
+             and Path(f["object"]).name in blobs and not Path(f["object"]).exists()}  # fmt: skip
+    retract += [f["id"] for f in live if owner.get(f["id"]) in moved]
+    return FactChanges(retract, add, tuple(sorted(moved)))

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 
 from kb.errors import IntegrityError
 from perception.agent import MODEL_FACTS, PerceptionAgent
-from perception.model_sync import forgotten, model_changes, retract_fact, undo
+from perception.model_sync import SEGMENTER, forgotten, model_changes, retract_fact, undo
 from perception.parts import PartSegmenter
 from perception.recognise import Recogniser
 from perception.synthetic import generate_dataset
@@ -324,3 +324,22 @@ def test_a_removed_models_facts_can_be_retracted_but_its_teach_not_undone(
         undo(kb, taught)
     retract_fact(kb, blob["id"], actor="tidy")
     assert [f["predicate"] for f in kb.facts()] == ["taught_views"]
+
+
+def test_a_moved_segmenter_takes_its_part_facts_along_when_it_is_taught_there(tmp_path, kb):
+    where, moved = tmp_path / "see-model", tmp_path / "moved"
+    objects = generate_dataset(["mug", "bowl"], per_category=2, views=1, seed=3)
+
+    def labelled(category, n):
+        return [(v.points, [v.part_names[i] for i in v.parts], None)
+                for v in objects if v.category == category][:n]  # fmt: skip
+
+    Recogniser.teach_saved(where, kb, "mug", labelled("mug", 1))
+    Recogniser.teach_saved(where, kb, "bowl", labelled("bowl", 2))
+    where.rename(moved)
+    Recogniser.teach_saved(moved, kb, "mug", labelled("mug", 2))  # new blobs of the mug's parts
+    folders = {Path(f["object"]).parent for f in kb.facts(predicate="part_model")}
+    assert folders == {moved.resolve()}  # the bowl's came along, the mug's old ones went
+    assert {f["subject"] for f in kb.facts(predicate="part_model")} == set(
+        SEGMENTER.pieces(moved.resolve())
+    )
