@@ -304,15 +304,25 @@ def test_regress_upload_reports_failures_and_malformed_suites(open_page) -> None
 
 
 def test_facts_filters_and_retracts_one_under_the_experts_name(
-    open_page, app_kb: KnowledgeBase
+    open_page, app_kb: KnowledgeBase, tmp_path: Path
 ) -> None:
+    from perception.agent import PerceptionAgent
+    from perception.bow import build_dictionary
+    from perception.features import view_spin_images
+    from perception.synthetic import generate_dataset
+
+    (bowl,) = generate_dataset(["bowl"], per_category=1, views=1, seed=0)
+    spins = view_spin_images(bowl.points)
+    PerceptionAgent.teach_saved(
+        tmp_path / "model", "bowl", [(bowl.points, None)], app_kb,
+        lambda: build_dictionary([spins], 30, 0),
+    )  # fmt: skip
     app_kb.add_fact("vase", "like_category", "bowl", confidence=0.54)
     app_kb.add_fact("bottle", "like_category", "bottle", confidence=0.65)
-    app_kb.add_fact("category:bowl", "taught_views", "2")
     at = open_page("facts", {ACTOR_KEY: "dr-vase"})
-    assert "3 of 3 live facts shown" in texts(at.caption)
+    assert "4 of 4 live facts shown" in texts(at.caption)
     at.text_input(key="facts_filter").set_value("LIKE_cat").run()
-    assert "2 of 3 live facts shown" in texts(at.caption)
+    assert "2 of 4 live facts shown" in texts(at.caption)
     rows = at.dataframe[0].value.to_dict("records")
     assert [(r["subject"], r["object"], r["confidence"]) for r in rows] == [
         ("vase", "bowl", 0.54),
@@ -323,21 +333,21 @@ def test_facts_filters_and_retracts_one_under_the_experts_name(
     at.text_input(key="facts_note").set_value("it is a vase")
     next(b for b in at.button if b.label == "Retract").click().run()
     assert f"Retracted fact {wrong}" in at.success[0].value
-    assert "1 of 2 live facts shown" in texts(at.caption)
-    assert [f["subject"] for f in app_kb.facts()] == ["bottle", "category:bowl"]
+    assert "1 of 3 live facts shown" in texts(at.caption)
+    assert [f["subject"] for f in app_kb.facts()] == ["category:bowl"] * 2 + ["bottle"]
     last = app_kb.transactions()[-1]
     assert (last.actor, last.source, last.note) == ("dr-vase", "expert", "it is a vase")
     app_kb.undo(last.txid)
     assert {f["subject"] for f in app_kb.facts()} == {"vase", "bottle", "category:bowl"}
     at.text_input(key="facts_filter").set_value("no such thing").run()
-    assert "0 of 3 live facts shown" in texts(at.caption) and not at.dataframe
-    # a model's own fact: the model would keep the category, so it is refused
+    assert "0 of 4 live facts shown" in texts(at.caption) and not at.dataframe
+    # a saved model's own fact: the model would keep the category, so it is refused
     at.text_input(key="facts_filter").set_value("taught_views").run()
-    (model_fact,) = app_kb.facts(subject="category:bowl")
+    (model_fact,) = app_kb.facts(subject="category:bowl")[1:]
     at.selectbox(key="facts_retract").set_value(model_fact["id"])
     next(b for b in at.button if b.label == "Retract").click().run()
     assert "describes a saved model" in texts(at.error) and not at.success
-    assert len(app_kb.facts()) == 3
+    assert len(app_kb.facts()) == 4
 
 
 def test_no_page_draws_a_stray_string() -> None:
