@@ -46,7 +46,7 @@ from kb.errors import IntegrityError
 from perception import model_files
 from perception.agent import MODEL_FACTS, PerceptionAgent
 from perception.local_hdp import saved_categories
-from perception.model_facts import named_blobs, owners
+from perception.model_facts import model_facts, named_blobs, owners
 from perception.parts import PartSegmenter
 from perception.recognise import PART_MODEL, Recogniser, part_subject
 
@@ -253,6 +253,16 @@ def forgotten(kb, directory: str | Path) -> dict[str, int]:
             label = _label(f["subject"])
             dropped[label] = max(dropped.get(label, 0), f["retracted_tx"])
     return dropped
+
+
+def facts_of_model(kb, directory: str | Path) -> list[dict]:
+    """The live facts of the model saved in ``directory``, of either kind, oldest
+    first (:func:`perception.model_facts.owners`: the facts written with its blobs'),
+    as :meth:`kb.store.KnowledgeBase.facts` gives them."""
+    directory = Path(directory).resolve()
+    ids = {f["id"] for kind in KINDS for f in model_facts(kb, directory, kind.predicates)
+           if f["retracted_tx"] is None}  # fmt: skip
+    return [f for f in kb.facts() if f["id"] in ids]
 
 
 def blob_facts(kb, kind: SavedKind) -> list[dict]:

@@ -299,13 +299,25 @@ def _num(x: float | None) -> str:
 def facts(
     kb: KbUrl = None,
     subject: Annotated[str | None, typer.Option(help="Only this subject's facts.")] = None,
+    model: Annotated[
+        Path | None,
+        typer.Option(help="Only the facts of the perception model saved in this directory."),
+    ] = None,
     as_json: JsonFlag = False,
 ) -> None:
     """List the live facts (perception's part and category facts, models' blobs)."""
+    from perception.model_sync import facts_of_model
+
     with user_errors(), open_kb(kb) as store:
-        rows = store.facts(subject)
+        rows = store.facts(subject) if model is None else facts_of_model(store, model)
+        rows = [f for f in rows if subject is None or f["subject"] == subject]
     if as_json:
         typer.echo(json.dumps(rows, indent=2))
+        return
+    if not rows:
+        about = "" if subject is None else f" about {subject}"
+        of = "" if model is None else f" of the model in {model}"
+        out.print(f"no live fact{about}{of}", highlight=False)
         return
     long = any(len(f["object"]) > FACT_OBJECT_WIDTH for f in rows)
     caption = f"objects cut at {FACT_OBJECT_WIDTH} characters; --json gives them whole"

@@ -13,7 +13,14 @@ from typer.testing import CliRunner
 
 from kb.errors import IntegrityError
 from perception.agent import MODEL_FACTS, PerceptionAgent
-from perception.model_sync import SEGMENTER, forgotten, model_changes, retract_fact, undo
+from perception.model_sync import (
+    SEGMENTER,
+    facts_of_model,
+    forgotten,
+    model_changes,
+    retract_fact,
+    undo,
+)
 from perception.parts import PartSegmenter
 from perception.recognise import Recogniser
 from perception.synthetic import generate_dataset
@@ -273,6 +280,15 @@ def test_two_models_of_one_kb_keep_their_own_facts_of_a_shared_category(
     taught_second = teach(second, views, "mug", kb, dictionary, n=2)
 
     assert facts_of(kb, first)["mug"] == mug_first  # the second model left them alone
+    res = CliRunner().invoke(app, ["kb", "facts", "--kb", kb.url, "--model", str(second), "--json"])
+    assert [(f["subject"], f["predicate"]) for f in json.loads(res.stdout)] == [
+        ("category:mug", "local_hdp_model"),
+        ("category:mug", "taught_views"),
+    ]
+    assert facts_of_model(kb, second) == json.loads(res.stdout)
+    assert [f["id"] for f in facts_of_model(kb, first)] == sorted(
+        f["id"] for row in facts_of(kb, first).values() for f in row.values()
+    )
     assert agrees(kb, first) == {"mug": 4, "plate": 4}
     assert agrees(kb, second) == {"mug": 2}
     assert [row["tx"] for row in model_changes(kb, first)] == [taught_first + 1, taught_first]

@@ -188,6 +188,8 @@ def test_facts_are_listed_retracted_and_restored(kb_url):
     assert "vase like_category bowl 0.540 perception" in table and "bottle" in table
     only = json.loads(kb_cmd(kb_url, "facts", "--subject", "vase", "--json").stdout)
     assert [(f["id"], f["object"]) for f in only] == [(fact["id"], "bowl")]
+    none = kb_cmd(kb_url, "facts", "--subject", "jug")
+    assert none.exit_code == 0 and none.stdout.strip() == "no live fact about jug"
     res = kb_cmd(
         kb_url, "retract", "fact", str(fact["id"]), "--actor", "dr-vase", "--note", "a vase"
     )
