@@ -100,7 +100,13 @@ def import_(
         str | None, typer.Option("--framework", "-F", help="Target framework (default: file's).")
     ] = None,
     fmt: Annotated[
-        str | None, typer.Option("--format", "-f", help="Format (default: from the extension).")
+        str | None,
+        typer.Option(
+            "--format",
+            "-f",
+            help=f"{', '.join(n for n, f in formats.FORMATS.items() if f.can_read)} "
+            "(default: from the extension).",
+        ),
     ] = None,
     actor: Actor = None,
     note: Note = None,
@@ -120,7 +126,9 @@ def import_(
 def export(
     kb: KbUrl = None,
     framework: FrameworkName = DEFAULT_FRAMEWORK,
-    fmt: Annotated[str, typer.Option("--format", "-f", help="Output format.")] = "json",
+    fmt: Annotated[
+        str, typer.Option("--format", "-f", help=f"{', '.join(formats.FORMATS)}.")
+    ] = "json",
     output: Annotated[
         Path | None, typer.Option("--output", "-o", help="File (else stdout).")
     ] = None,
