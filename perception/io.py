@@ -240,6 +240,8 @@ def _pcd_decompressed(header: PcdHeader, raw: bytes, size: int) -> bytes:
 
 
 _XYZ_SUFFIXES = (".xyz", ".xyzn", ".xyzrgb")
+CLOUD_SUFFIXES = (".pcd", ".ply", *_XYZ_SUFFIXES)
+"""The file suffixes :func:`read_cloud` reads."""
 
 
 def read_cloud(path: str | Path, *, drop_invalid: bool = True, label_field: str = "label") -> Cloud:

@@ -31,7 +31,7 @@ from kb.store import KnowledgeBase
 from perception.agent import Answer, PerceptionAgent, synthetic_dictionary
 from perception.bow import Dictionary
 from perception.features import read_view
-from perception.io import Cloud
+from perception.io import CLOUD_SUFFIXES, Cloud
 from perception.local_hdp import known_categories
 from perception.model_sync import LOCAL_HDP, forgotten, last_written, model_changes
 from perception.render import render_segmentations, word_leaning
@@ -79,6 +79,12 @@ def teach(
     label = label.strip()
     if not label:
         raise typer.BadParameter("the label must not be empty", param_hint="LABEL")
+    if Path(label).suffix.lower() in CLOUD_SUFFIXES:
+        raise typer.BadParameter(
+            f"{label!r} names a point-cloud file, not a category; the label comes first: "
+            "seewhy perceive teach LABEL CLOUD…",
+            param_hint="LABEL",
+        )
     require_folder(model, "--model")
 
     def dictionary() -> Dictionary:
