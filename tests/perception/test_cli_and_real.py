@@ -389,7 +389,7 @@ def test_perceive_bad_input_is_refused_with_nothing_written(tmp_path, good_dir):
     assert res.exit_code == 2 and "must not be empty" in res.output
     bowl, vase = (str(good_dir / f"{name}.pcd") for name in ("bowl", "vase"))
     res = runner.invoke(app, ["perceive", "teach", bowl, vase, *common])  # the label forgotten
-    text = " ".join(res.output.split())
+    text = " ".join(res.output.replace("│", " ").split())  # out of its box
     assert res.exit_code == 2 and "names a point-cloud file, not a category" in text, text
     assert not (tmp_path / "model").exists() and not (tmp_path / "kb.db").exists()
     (tmp_path / "model").mkdir()
