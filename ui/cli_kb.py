@@ -456,3 +456,8 @@ def _print_pruning(pruning, dry_run: bool) -> None:
     if pruning.undoes:
         txids = ", ".join(map(str, pruning.undoes))
         out.print(f"`seewhy kb undo` of transaction(s) {txids} can no longer take the model back")
+
+
+def register(parent: typer.Typer) -> None:
+    """Add ``kb`` to the ``seewhy`` app."""
+    parent.add_typer(app, name="kb", help="Create, edit, import and export the knowledge base.")
