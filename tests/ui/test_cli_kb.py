@@ -215,3 +215,32 @@ def test_startup_bench_times_every_command_against_the_bare_interpreter(tmp_path
     assert {"seewhy --help", "seewhy kb list", "seewhy perceive --help"} <= set(doc)
     commands = [r for name, r in doc.items() if name.startswith("seewhy")]
     assert all(r["seconds"] > 0 and r["ratio"] > 1 for r in commands)
+
+
+def test_every_top_level_command_is_built_from_the_module_that_registers_it():
+    import typer
+
+    from ui.cli import COMMANDS, build
+
+    assert set(typer.main.get_command(app).commands) == set(COMMANDS)
+    for name, module in COMMANDS.items():
+        assert name in typer.main.get_command(build([module])).commands
+
+
+def test_a_kb_command_imports_neither_perception_nor_the_solvers(kb_url):
+    KnowledgeBase(kb_url).close()
+    probe = (
+        "import sys\n"
+        "import ui.cli\n"
+        f"sys.argv = ['seewhy', 'kb', 'list', '--kb', {kb_url!r}]\n"
+        "try:\n"
+        "    ui.cli.main()\n"
+        "finally:\n"
+        "    print(' '.join(sorted(sys.modules)))\n"
+    )
+    loaded = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, check=False
+    ).stdout.split()
+    assert "kb.store" in loaded and "ui.cli_kb" in loaded  # it did list the KB
+    heavy = {"numba", "scipy", "perception.features", "learners.aabl", "reasoning.api"}
+    assert heavy.isdisjoint(loaded), heavy & set(loaded)
