@@ -43,7 +43,7 @@ def build(modules: list[str] | None = None) -> typer.Typer:
 
 
 def _group() -> None:
-    """seewhy — explain what you see: argumentation KB, reasoning and learning."""
+    """No options of its own: the app's callback, which makes it a group of commands."""
 
 
 def main() -> None:
