@@ -60,11 +60,17 @@ def owners(facts: list[dict], predicate: str) -> dict[int, Path]:
     return {f["id"]: at[key] for f in facts if (key := (f["subject"], f["created_tx"])) in at}
 
 
+def owned_facts(kb, predicates: tuple[str, ...]) -> tuple[list[dict], dict[int, Path]]:
+    """Every ``predicates`` fact of ``kb``, live and retracted, and the directory of
+    the model each belongs to (:func:`owners`; ``predicates[0]`` names the blobs)."""
+    facts = [f for p in predicates for f in kb.facts(predicate=p, retracted=True)]
+    return facts, owners(facts, predicates[0])
+
+
 def model_facts(kb, directory: Path, predicates: tuple[str, ...]) -> list[dict]:
     """The ``predicates`` facts of ``kb``, live and retracted, that belong to the model
-    saved in ``directory`` (``predicates[0]`` names the blobs; :func:`owners`)."""
-    facts = [f for p in predicates for f in kb.facts(predicate=p, retracted=True)]
-    owner = owners(facts, predicates[0])
+    saved in ``directory`` (:func:`owned_facts`)."""
+    facts, owner = owned_facts(kb, predicates)
     return [f for f in facts if owner.get(f["id"]) == directory]
 
 
@@ -84,8 +90,7 @@ def fact_changes(
     but for those of a model moved here: when a live fact names a blob that is no
     longer where it says and whose name (a digest of what the blob holds) is one of
     ``current``'s, every live fact of that folder's model goes."""
-    facts = [f for p in predicates for f in kb.facts(predicate=p, retracted=True)]
-    owner = owners(facts, predicates[0])
+    facts, owner = owned_facts(kb, predicates)
     live = [f for f in facts if f["retracted_tx"] is None]
     ours = {(f["subject"], f["predicate"]): f for f in live if owner.get(f["id"]) == directory}
     changed = {key[0] for key, value in current.items()

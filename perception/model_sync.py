@@ -46,7 +46,7 @@ from kb.errors import IntegrityError
 from perception import model_files
 from perception.agent import MODEL_FACTS, PerceptionAgent
 from perception.local_hdp import saved_categories
-from perception.model_facts import model_facts, named_blobs, owners
+from perception.model_facts import model_facts, named_blobs, owned_facts
 from perception.parts import PartSegmenter
 from perception.recognise import PART_MODEL, Recogniser, part_subject
 
@@ -139,8 +139,7 @@ def _stand_ins(kb, kind: SavedKind, txid: int) -> list[int]:
     taught anew after ``txid`` forgot it) is refused
     (:class:`kb.errors.IntegrityError` naming the transaction to undo first):
     undoing ``txid`` would keep the later state, or bring back a second one."""
-    facts = [f for p in kind.predicates for f in kb.facts(predicate=p, retracted=True)]
-    owner = owners(facts, kind.predicate)
+    facts, owner = owned_facts(kb, kind.predicates)
     copies = set(kb.live_fact_copies(txid))
 
     def key(f: dict) -> tuple[Path | None, str, str]:
@@ -178,8 +177,7 @@ def retract_fact(kb, fact_id: int, **meta) -> int:
     saying how to drop that piece instead; the facts of a model removed can go);
     returns the transaction's id."""
     for kind in KINDS:
-        facts = [f for p in kind.predicates for f in kb.facts(predicate=p, retracted=True)]
-        owner = owners(facts, kind.predicate)
+        facts, owner = owned_facts(kb, kind.predicates)
         for f in facts:
             if f["id"] != fact_id or f["retracted_tx"] is not None:
                 continue
