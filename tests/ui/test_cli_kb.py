@@ -227,7 +227,7 @@ def test_every_top_level_command_is_built_from_the_module_that_registers_it():
         assert name in typer.main.get_command(build([module])).commands
 
 
-def test_a_kb_command_imports_neither_perception_nor_the_solvers(kb_url):
+def test_a_kb_command_imports_neither_the_perception_stack_nor_the_learners(kb_url):
     KnowledgeBase(kb_url).close()
     probe = (
         "import sys\n"
@@ -242,5 +242,5 @@ def test_a_kb_command_imports_neither_perception_nor_the_solvers(kb_url):
         [sys.executable, "-c", probe], capture_output=True, text=True, check=False
     ).stdout.split()
     assert "kb.store" in loaded and "ui.cli_kb" in loaded  # it did list the KB
-    heavy = {"numba", "scipy", "perception.features", "learners.aabl", "reasoning.api"}
+    heavy = {"numba", "open3d", "perception.features", "learners.aabl", "ui.cli_perceive"}
     assert heavy.isdisjoint(loaded), heavy & set(loaded)
