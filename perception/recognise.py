@@ -28,7 +28,7 @@ from __future__ import annotations
 import json
 from collections import Counter
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -283,6 +283,18 @@ class Seen:
     text: str
     segmentation: Segmentation
     scores: dict[str, float]
+
+    def to_dict(self) -> dict:
+        """The answer as JSON-ready values: the category, the part facts, the AABL
+        instance, its explanation, the text and every category's score."""
+        return {
+            "category": self.category,
+            "parts": [asdict(f) for f in self.facts],
+            "instance": self.features,
+            "explanation": self.explanation.to_dict(),
+            "text": self.text,
+            "scores": self.scores,
+        }
 
 
 def parts_of_points(labels: np.ndarray, names: list[str]) -> list[str]:

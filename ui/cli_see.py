@@ -161,9 +161,13 @@ def see(
     png: Annotated[
         Path | None, typer.Option(help="Draw the segmented parts into this PNG (Fig. 6.9 style).")
     ] = None,
+    json_file: Annotated[
+        Path | None, typer.Option("--json", help="Write the answer here (JSON).")
+    ] = None,
 ) -> None:
     """Segment parts, record them in the KB, recognise the category and explain it."""
     require_directory(png, "--png")
+    require_directory(json_file, "--json")
     with user_errors():
         read = read_view(cloud)
         with KnowledgeBase(kb, existing=True) as store:
@@ -179,6 +183,9 @@ def see(
     if png is not None:
         drawn = render_segmentations([recognised(read.points, seen, cloud.name)], png)
         out.print(f"parts drawn to {drawn}")
+    if json_file is not None:
+        doc = {"cloud": str(cloud), "object": object_id or cloud.stem, **seen.to_dict()}
+        json_file.write_text(json.dumps(doc, indent=1) + "\n")
 
 
 def register(app: typer.Typer) -> None:

@@ -174,9 +174,18 @@ def test_cli_train_then_see(tmp_path) -> None:
     assert "surface normals: estimated" in res.output
     whole = generate_complete(["mug"], per_category=1, samples=1, seed=0)[0]
     write_ply(tmp_path / "whole.ply", whole.points, normals=whole.normals)
-    res = runner.invoke(app, ["see", str(tmp_path / "whole.ply"), "--model", model, "--kb", kb])
+    answer = tmp_path / "whole.json"
+    res = runner.invoke(app, ["see", str(tmp_path / "whole.ply"), "--model", model, "--kb", kb,
+                              "--json", str(answer)])  # fmt: skip
     assert res.exit_code == 0, res.output
     assert "surface normals: the file's own" in res.output
+    doc = json.loads(answer.read_text())
+    assert doc["object"] == "whole" and res.output.startswith(doc["text"][:40])
+    with KnowledgeBase(kb) as store:
+        recorded = {(f["predicate"], f["object"]) for f in store.facts("whole")}
+    assert ("recognised_as", doc["category"]) in recorded
+    assert {("has_part", p["part"]) for p in doc["parts"]} <= recorded
+    assert doc["instance"]["like"] == doc["explanation"]["instance"]["like"]
     # Bad input: a clear one-line error, exit 2, and nothing written to the KB.
     with KnowledgeBase(kb) as store:
         before = len(store.transactions())
