@@ -46,7 +46,7 @@ from kb.errors import IntegrityError
 from perception import model_files
 from perception.agent import MODEL_FACTS, PerceptionAgent
 from perception.local_hdp import saved_categories
-from perception.model_facts import model_facts, named_blobs, owned_facts
+from perception.model_facts import named_blobs, owned_facts
 from perception.parts import PartSegmenter
 from perception.recognise import PART_MODEL, Recogniser, part_subject
 
@@ -253,14 +253,18 @@ def forgotten(kb, directory: str | Path) -> dict[str, int]:
     return dropped
 
 
+def fact_models(kb) -> dict[int, Path]:
+    """The directory of the saved model each model fact of ``kb`` belongs to, by fact
+    id, for either kind (:func:`perception.model_facts.owners`: a blob's folder, and
+    the facts written with the blob's)."""
+    return {i: d for kind in KINDS for i, d in owned_facts(kb, kind.predicates)[1].items()}
+
+
 def facts_of_model(kb, directory: str | Path) -> list[dict]:
-    """The live facts of the model saved in ``directory``, of either kind, oldest
-    first (:func:`perception.model_facts.owners`: the facts written with its blobs'),
-    as :meth:`kb.store.KnowledgeBase.facts` gives them."""
-    directory = Path(directory).resolve()
-    ids = {f["id"] for kind in KINDS for f in model_facts(kb, directory, kind.predicates)
-           if f["retracted_tx"] is None}  # fmt: skip
-    return [f for f in kb.facts() if f["id"] in ids]
+    """The live facts of the model saved in ``directory``, oldest first, as
+    :meth:`kb.store.KnowledgeBase.facts` gives them (:func:`fact_models`)."""
+    directory, models = Path(directory).resolve(), fact_models(kb)
+    return [f for f in kb.facts() if models.get(f["id"]) == directory]
 
 
 def blob_facts(kb, kind: SavedKind) -> list[dict]:

@@ -320,7 +320,7 @@ def test_facts_page_retracts_the_recognition(page, seeded_kb_url: str) -> None:
     with KnowledgeBase(seeded_kb_url) as kb:
         answer = next(f for f in kb.facts() if f["predicate"] == "recognised_as")
     _open(page, "Facts", "Facts")
-    for label, text in (("Subject, predicate or object contains", "recognised_as"),
+    for label, text in (("Subject, predicate, object or model contains", "recognised_as"),
                         ("Why (kept in the change log)", "not what it is")):  # fmt: skip
         box = page.get_by_label(label)
         box.fill(text)

@@ -341,6 +341,12 @@ def test_facts_filters_and_retracts_one_under_the_experts_name(
     assert {f["subject"] for f in app_kb.facts()} == {"vase", "bottle", "category:bowl"}
     at.text_input(key="facts_filter").set_value("no such thing").run()
     assert "0 of 4 live facts shown" in texts(at.caption) and not at.dataframe
+    at.text_input(key="facts_filter").set_value(str(tmp_path / "model")).run()  # by its model
+    rows = at.dataframe[0].value.to_dict("records")
+    assert [(r["predicate"], r["model"]) for r in rows] == [
+        ("local_hdp_model", str((tmp_path / "model").resolve())),
+        ("taught_views", str((tmp_path / "model").resolve())),
+    ]
     # a saved model's own fact: the model would keep the category, so it is refused
     at.text_input(key="facts_filter").set_value("taught_views").run()
     (model_fact,) = app_kb.facts(subject="category:bowl")[1:]
