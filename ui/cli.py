@@ -3,42 +3,77 @@
 Each top-level command lives in one ``ui`` module that registers it
 (:data:`COMMANDS`). A run builds the app from the module of the command it is
 given only (:func:`main`), so that ``seewhy kb list`` does not first import the
-perception stack; ``seewhy --help``, an unknown command and ``app`` (what the
-tests drive) have every command.
+perception stack, and ``seewhy --help`` lists the commands from their summaries
+without importing any (:func:`listing`). ``app`` (what the tests drive) has
+every command.
 """
 
 from __future__ import annotations
 
 import importlib
 import sys
-from typing import Any
+from typing import Any, NamedTuple
 
 import typer
 
-COMMANDS: dict[str, str] = {
-    "kb": "ui.cli_kb",
-    **dict.fromkeys(("solve", "why", "regress"), "ui.cli_reasoning"),
-    **dict.fromkeys(("data", "perceive"), "ui.cli_perceive"),
-    **dict.fromkeys(("learn", "learner"), "ui.cli_learn"),
-    **dict.fromkeys(("see", "see-train", "see-teach"), "ui.cli_see"),
-    "ui": "ui.cli_app",
-    "demo": "ui.demo",
+HELP = "seewhy — explain what you see: argumentation KB, reasoning and learning."
+
+
+class Command(NamedTuple):
+    """A top-level command: the module whose ``register(app)`` adds it, and the
+    first line of its help, which ``seewhy --help`` lists."""
+
+    module: str
+    summary: str
+
+
+COMMANDS: dict[str, Command] = {
+    "solve": Command(
+        "ui.cli_reasoning",
+        "Solve one ICCMA'23 problem (DC, DS, SE, CE, and EE) on a framework file.",
+    ),
+    "why": Command(
+        "ui.cli_reasoning",
+        "Explain why ARG is (not) accepted, with a certificate a verifier can check.",
+    ),
+    "regress": Command(
+        "ui.cli_reasoning",
+        "Check a regression suite; exit 1 if any fact fails, 2 if the suite is malformed.",
+    ),
+    "learn": Command(
+        "ui.cli_learn", "Evaluate learners online on a thesis scenario or data set (thesis §2.5)."
+    ),
+    "see": Command(
+        "ui.cli_see", "Segment parts, record them in the KB, recognise the category and explain it."
+    ),
+    "see-train": Command(
+        "ui.cli_see", "Teach the recogniser synthetic views and save it (model dir + KB)."
+    ),
+    "see-teach": Command(
+        "ui.cli_see",
+        "Teach the recogniser labelled clouds of one category and save it (model dir + KB).",
+    ),
+    "ui": Command("ui.cli_app", "Start the expert app on the KB."),
+    "demo": Command(
+        "ui.demo",
+        "Run the main job: reasoning, learning, explained recognition, expert, export.",
+    ),
+    "learner": Command("ui.cli_learn", "A learner checkpointed in the KB."),
+    "kb": Command("ui.cli_kb", "Create, edit, import and export the knowledge base."),
+    "data": Command("ui.cli_perceive", "Synthetic data."),
+    "perceive": Command(
+        "ui.cli_perceive",
+        "Local-HDP category recognition: teach, ask, forget (§4.3.5); evaluate (§4.4).",
+    ),
 }
-"""Top-level command → the module whose ``register(app)`` adds it; the modules
-register in this order (``--help`` lists commands, then groups, each in it)."""
+"""Top-level command → its :class:`Command`, in the order ``--help`` lists them; the
+modules register in the order they first appear (a module lists its commands,
+then its groups)."""
 
 
-def build(modules: list[str] | None = None) -> typer.Typer:
-    """The ``seewhy`` app with the commands of ``modules`` (default: every one)."""
-    built = typer.Typer(
-        name="seewhy",
-        help="seewhy — explain what you see: argumentation KB, reasoning and learning.",
-        no_args_is_help=True,
-        add_completion=False,
-    )
+def _app() -> typer.Typer:
+    built = typer.Typer(name="seewhy", help=HELP, no_args_is_help=True, add_completion=False)
     built.callback()(_group)  # a group even when one module's one command is in it
-    for name in dict.fromkeys(COMMANDS.values()) if modules is None else modules:
-        importlib.import_module(name).register(built)
     return built
 
 
@@ -46,10 +81,28 @@ def _group() -> None:
     """No options of its own: the app's callback, which makes it a group of commands."""
 
 
+def build(modules: list[str] | None = None) -> typer.Typer:
+    """The ``seewhy`` app with the commands of ``modules`` (default: every one)."""
+    built = _app()
+    every = dict.fromkeys(command.module for command in COMMANDS.values())
+    for name in every if modules is None else modules:
+        importlib.import_module(name).register(built)
+    return built
+
+
+def listing() -> typer.Typer:
+    """The ``seewhy`` app as ``--help`` shows it: each command by its summary only
+    (none of them runs; an unknown one is refused as by the full app)."""
+    built = _app()
+    for name, command in COMMANDS.items():
+        built.command(name, help=command.summary)(_group)
+    return built
+
+
 def main() -> None:
-    """Console-script entry point: the app of the command given, else every command."""
-    module = COMMANDS.get(sys.argv[1]) if len(sys.argv) > 1 else None
-    build(None if module is None else [module])()
+    """Console-script entry point: the app of the command given, else the listing."""
+    command = COMMANDS.get(sys.argv[1]) if len(sys.argv) > 1 else None
+    (listing() if command is None else build([command.module]))()
 
 
 def __getattr__(name: str) -> Any:

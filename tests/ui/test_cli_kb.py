@@ -220,27 +220,39 @@ def test_startup_bench_times_every_command_against_the_bare_interpreter(tmp_path
 def test_every_top_level_command_is_built_from_the_module_that_registers_it():
     import typer
 
-    from ui.cli import COMMANDS, build
+    from ui.cli import COMMANDS, build, listing
 
-    assert set(typer.main.get_command(app).commands) == set(COMMANDS)
-    for name, module in COMMANDS.items():
-        assert name in typer.main.get_command(build([module])).commands
+    assert list(typer.main.get_command(app).commands) == list(COMMANDS)
+    for name, command in COMMANDS.items():
+        assert name in typer.main.get_command(build([command.module])).commands
+    # --help lists the commands from their summaries, exactly as the full app does
+    assert runner.invoke(listing(), ["--help"]).output == runner.invoke(app, ["--help"]).output
+    assert runner.invoke(listing(), ["nosuch"]).output == runner.invoke(app, ["nosuch"]).output
+
+
+def _modules_after(argv: list[str]) -> list[str]:
+    """The modules a ``seewhy`` run with ``argv`` has imported when it is done."""
+    probe = (
+        "import sys\n"
+        "import ui.cli\n"
+        f"sys.argv = ['seewhy', *{argv!r}]\n"
+        "try:\n"
+        "    ui.cli.main()\n"
+        "finally:\n"
+        "    print(' '.join(sorted(sys.modules)), file=sys.stderr)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
+    return done.stderr.split()
+
+
+def test_help_imports_no_command():
+    loaded = _modules_after(["--help"])
+    assert "typer" in loaded and not [m for m in loaded if m.startswith(("ui.cli_", "kb"))]
 
 
 def test_a_kb_command_imports_neither_the_perception_stack_nor_the_learners(kb_url):
     KnowledgeBase(kb_url).close()
-    probe = (
-        "import sys\n"
-        "import ui.cli\n"
-        f"sys.argv = ['seewhy', 'kb', 'list', '--kb', {kb_url!r}]\n"
-        "try:\n"
-        "    ui.cli.main()\n"
-        "finally:\n"
-        "    print(' '.join(sorted(sys.modules)))\n"
-    )
-    loaded = subprocess.run(
-        [sys.executable, "-c", probe], capture_output=True, text=True, check=False
-    ).stdout.split()
+    loaded = _modules_after(["kb", "list", "--kb", kb_url])
     assert "kb.store" in loaded and "ui.cli_kb" in loaded  # it did list the KB
     heavy = {"numba", "open3d", "perception.features", "learners.aabl", "ui.cli_perceive"}
     assert heavy.isdisjoint(loaded), heavy & set(loaded)
