@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import importlib
 import sys
-from typing import Any, NamedTuple
+from importlib import metadata
+from typing import Annotated, Any, NamedTuple
 
 import typer
 
@@ -77,8 +78,28 @@ def _app() -> typer.Typer:
     return built
 
 
-def _group() -> None:
-    """No options of its own: the app's callback, which makes it a group of commands."""
+def _print_version(asked: bool) -> None:
+    if asked:
+        typer.echo(f"seewhy {metadata.version('seewhy')}")
+        raise typer.Exit()
+
+
+def _group(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version",
+            help="Print seewhy's version and exit.",
+            is_eager=True,
+            callback=_print_version,
+        ),
+    ] = False,
+) -> None:
+    """The app's callback, which makes it a group of commands (and takes ``--version``)."""
+
+
+def _listed() -> None:
+    """A command of :func:`listing`, which never runs (:func:`main` builds the real one)."""
 
 
 def build(modules: list[str] | None = None) -> typer.Typer:
@@ -95,7 +116,7 @@ def listing() -> typer.Typer:
     (none of them runs; an unknown one is refused as by the full app)."""
     built = _app()
     for name, command in COMMANDS.items():
-        built.command(name, help=command.summary)(_group)
+        built.command(name, help=command.summary)(_listed)
     return built
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.metadata
 import json
 import subprocess
 import sys
@@ -228,6 +229,10 @@ def test_every_top_level_command_is_built_from_the_module_that_registers_it():
     # --help lists the commands from their summaries, exactly as the full app does
     assert runner.invoke(listing(), ["--help"]).output == runner.invoke(app, ["--help"]).output
     assert runner.invoke(listing(), ["nosuch"]).output == runner.invoke(app, ["nosuch"]).output
+    version = runner.invoke(listing(), ["--version"])
+    installed = importlib.metadata.version("seewhy")  # pyproject.toml's
+    assert version.exit_code == 0 and version.output == f"seewhy {installed}\n"
+    assert runner.invoke(app, ["--version"]).output == version.output
 
 
 def _modules_after(argv: list[str]) -> list[str]:
