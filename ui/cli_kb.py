@@ -317,8 +317,11 @@ def facts(
     from perception.model_sync import facts_of_model
 
     with user_errors(), open_kb(kb) as store:
-        rows = store.facts(subject) if model is None else facts_of_model(store, model)
-        rows = [f for f in rows if subject is None or f["subject"] == subject]
+        rows = (
+            store.facts(subject)
+            if model is None
+            else [f for f in facts_of_model(store, model) if subject in (None, f["subject"])]
+        )
     if as_json:
         typer.echo(json.dumps(rows, indent=2))
         return

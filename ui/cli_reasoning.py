@@ -24,7 +24,7 @@ from reasoning import AF
 from reasoning.explain import MODES, ExplanationError, explain
 from ui.cli_kb import DEFAULT_FRAMEWORK, require_directory
 from ui.iccma import ENGINES, BadInput, EngineOption, bad_input, check_choice, solve
-from ui.regress import Report, SuiteError, kb_snapshot, run_suite
+from ui.regress import Report, SuiteError, run_suite
 
 out = Console()
 
@@ -118,20 +118,20 @@ def _framework(
         raise BadInput("give either -f FILE or --framework NAME (with --kb URL), not both")
     if file is not None:
         return read_framework(file, fmt)
-    name = name or DEFAULT_FRAMEWORK
-    try:
-        return kb_snapshot(url, name, revision)
-    except NotFoundError as exc:
-        from kb.store import KnowledgeBase
+    from kb.store import KnowledgeBase
 
-        with KnowledgeBase(url, existing=True) as kb:
+    name = name or DEFAULT_FRAMEWORK
+    with KnowledgeBase(url, existing=True) as kb:
+        try:
+            return kb.snapshot(name, at_revision=revision)
+        except NotFoundError as exc:
             names = [f["name"] for f in kb.frameworks()]
-        if name in names:
-            raise  # another thing is not there (a revision)
-        raise BadInput(
-            f"{exc}; name one with -F (the KB's frameworks: {', '.join(names) or 'none'}) "
-            "or give -f FILE"
-        ) from None
+            if name in names:
+                raise  # another thing is not there (a revision)
+            raise BadInput(
+                f"{exc}; name one with -F (the KB's frameworks: {', '.join(names) or 'none'}) "
+                "or give -f FILE"
+            ) from None
 
 
 def regress(
