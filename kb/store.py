@@ -1242,10 +1242,12 @@ class KnowledgeBase:
         with self._read() as conn:
             return _live_copies(conn, s.facts, txid, None)
 
-    def undone(self) -> dict[int, int]:
+    def undone(self, transactions: Iterable[TransactionInfo] | None = None) -> dict[int, int]:
         """Each transaction that is undone now → the undo that stands for it
-        (:func:`standing_undos`); undoing that undo redoes the transaction."""
-        return standing_undos((t.txid, t.undoes) for t in self.transactions() if t.undoes)
+        (:func:`standing_undos`); undoing that undo redoes the transaction.
+        ``transactions``: every one of the KB, when the caller has read them already."""
+        every = self.transactions() if transactions is None else transactions
+        return standing_undos((t.txid, t.undoes) for t in every if t.undoes)
 
     def transactions(self) -> list[TransactionInfo]:
         """Every committed transaction, oldest first."""

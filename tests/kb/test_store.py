@@ -290,6 +290,6 @@ def test_a_transaction_undone_already_is_not_undone_again(kb, content):
     assert content() == before and len(kb.facts("o")) == 1
     assert kb.undone() == {retracted: back}
     redo = kb.undo(back)  # undoing the undo redoes the retraction …
-    assert kb.undone() == {back: redo}
+    assert kb.undone() == {back: redo} == kb.undone(kb.transactions())
     kb.undo(retracted)  # … after which it can be undone again
     assert len(kb.facts("o")) == 1

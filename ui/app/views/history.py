@@ -33,7 +33,7 @@ def render() -> None:
     session.show_flash()
     kb = session.kb()
     transactions = {t.txid: t for t in kb.transactions()}
-    undone = kb.undone()
+    undone = kb.undone(transactions.values())
     entries = list(reversed(kb.history(framework, limit=LIMIT)))
     st.caption(f"revision {kb.revision(framework)} · newest first · last {LIMIT} entries at most")
     st.dataframe(
