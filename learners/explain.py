@@ -2,7 +2,7 @@
 
 ABL (thesis §2.4.6–2.4.7): the hypotheses that fired (Eq. 2.16–2.17) with
 their weights and their grounded-extension certificate from
-:func:`reasoning.explain.explain` (no undefeated attacker); the competing
+:func:`reasoning.explanation.explain` (no undefeated attacker); the competing
 hypotheses whose precondition also holds but which are outside the grounded
 extension, with the attackers that defeat them, or inside it but outweighed;
 and the supporting weights of Eq. 2.9 for each behaviour.  When the AF has no
@@ -27,7 +27,7 @@ from learners.aabl import AABL
 from learners.abl import ABL
 from learners.base import Instance, items_of, submasks
 from reasoning import grounded
-from reasoning.explain import explain
+from reasoning.explanation import explain
 from reasoning.weighted import support_scores
 
 

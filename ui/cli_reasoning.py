@@ -2,7 +2,7 @@
 
 ``register(app)`` adds them to the top-level ``seewhy`` app.  ``solve`` is the
 ICCMA'23 interface of :mod:`ui.iccma` (also installed as ``seewhy-iccma``);
-``why`` renders :func:`reasoning.explain.explain`; ``regress`` runs a suite of
+``why`` renders :func:`reasoning.explanation.explain`; ``regress`` runs a suite of
 :mod:`ui.regress`.  Bad input is one line on stderr and exit code 2.
 """
 
@@ -21,7 +21,7 @@ from rich.text import Text
 from kb.errors import NotFoundError
 from kb.formats import read_framework
 from reasoning import AF
-from reasoning.explain import MODES, ExplanationError, explain
+from reasoning.explanation import MODES, ExplanationError, explain
 from ui.cli_kb import DEFAULT_FRAMEWORK, require_directory
 from ui.iccma import ENGINES, BadInput, EngineOption, bad_input, check_choice, solve
 from ui.regress import Report, SuiteError, run_suite

@@ -60,7 +60,7 @@ from perception.recognise import Recogniser, add_expert_argument, occlude, parts
 from perception.render import render_segmentations, word_leaning
 from perception.synthetic import generate_dataset, write_labelled
 from reasoning import extensions
-from reasoning.explain import explain
+from reasoning.explanation import explain
 from ui.cli_kb import KbUrl, require_folder, user_errors
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "data" / "examples"

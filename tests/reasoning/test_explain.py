@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import subprocess
+import sys
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from reasoning.api import acceptance
-from reasoning.explain import Explanation, ExplanationError, explain, verify
+from reasoning.explanation import Explanation, ExplanationError, explain, verify
 from reasoning.framework import AF
 from reasoning.semantics import UnknownArgumentError, UnknownSemanticsError
 
@@ -160,3 +162,26 @@ def test_bad_input() -> None:
         explain(CHAIN, "z")
     with pytest.raises(ValueError):
         explain(CHAIN, "a", "GR", "sometimes")
+
+
+def test_the_package_names_the_function_whichever_module_came_first():
+    """``reasoning``'s names load on first use; ``explain`` is the function even
+    when its module, and every other, was imported before the name was asked for."""
+    probe = (
+        "import pkgutil, importlib, reasoning\n"
+        "for m in pkgutil.iter_modules(reasoning.__path__):\n"
+        "    importlib.import_module('reasoning.' + m.name)\n"
+        "from reasoning import explain, AF, extensions\n"
+        "assert all(getattr(reasoning, name) is not None for name in reasoning.__all__)\n"
+        "print(callable(explain) and not isinstance(explain, type(reasoning)), AF.__name__,"
+        " extensions.__module__)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
+    assert done.stdout.split() == ["True", "AF", "reasoning.api"], done.stderr
+
+
+def test_an_unknown_name_of_the_package_is_an_attribute_error():
+    import reasoning
+
+    with pytest.raises(AttributeError, match="no attribute 'explains'"):
+        reasoning.explains  # noqa: B018

@@ -259,5 +259,7 @@ def test_a_kb_command_imports_neither_the_perception_stack_nor_the_learners(kb_u
     KnowledgeBase(kb_url).close()
     loaded = _modules_after(["kb", "list", "--kb", kb_url])
     assert "kb.store" in loaded and "ui.cli_kb" in loaded  # it did list the KB
+    assert "reasoning.framework" in loaded  # the KB's values, without the engines:
     heavy = {"numba", "open3d", "perception.features", "learners.aabl", "ui.cli_perceive"}
+    heavy |= {"reasoning.api", "clingo", "scipy.sparse"}
     assert heavy.isdisjoint(loaded), heavy & set(loaded)

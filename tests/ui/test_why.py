@@ -8,7 +8,7 @@ import pytest
 from typer.testing import CliRunner
 
 from kb.formats import parse, read_framework
-from reasoning.explain import explain, verify
+from reasoning.explanation import explain, verify
 from ui.cli import app
 
 runner = CliRunner()

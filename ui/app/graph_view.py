@@ -19,7 +19,7 @@ from st_link_analysis import EdgeStyle, NodeStyle
 
 from kb.formats.document import ArgumentRecord
 from reasoning import AF, BAF
-from reasoning.explain import Explanation, Node
+from reasoning.explanation import Explanation, Node
 from ui.app.status import STATUS_COLOURS
 
 ATTACK_COLOUR = "#c62828"

@@ -24,7 +24,7 @@ from kb.formats import FormatError
 from kb.formats.document import ArgumentRecord
 from kb.store import KnowledgeBase, default_actor
 from reasoning import AF, FrameworkError
-from reasoning.explain import Explanation, ExplanationError, explain
+from reasoning.explanation import Explanation, ExplanationError, explain
 from ui.app import graph_view
 from ui.app.graph_view import Positions
 from ui.app.status import statuses
@@ -119,7 +119,8 @@ def _explanation(
 def explanation_at(
     framework: str, revision: int, argument: str, semantics: str, mode: str
 ) -> Explanation:
-    """Why ``argument`` is (not) accepted at ``revision`` (see :func:`reasoning.explain`)."""
+    """Why ``argument`` is (not) accepted at ``revision``
+    (see :func:`reasoning.explanation.explain`)."""
     return _explanation(kb_url(), framework, revision, argument, semantics, mode)
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import streamlit as st
 
 from reasoning import SEMANTICS
-from reasoning.explain import EXPLAINED, MODES
+from reasoning.explanation import EXPLAINED, MODES
 from ui.app import graph_view, session
 
 EXPLAINED_ORDER = sorted(EXPLAINED, key=list(SEMANTICS).index)
