@@ -127,10 +127,14 @@ class PcdHeader:
         return CloudFormatError(self.path, problem, self.lines.get(key))
 
     def integers(self, key: str) -> list[int]:
+        """The values of ``key``: integers, none negative (sizes, counts, dimensions)."""
         try:
-            return [int(v) for v in self.values[key]]
+            got = [int(v) for v in self.values[key]]
         except ValueError:
             raise self.error(key, f"{key} must be integers: {' '.join(self.values[key])}") from None
+        if any(v < 0 for v in got):
+            raise self.error(key, f"{key} must not be negative: {' '.join(self.values[key])}")
+        return got
 
     def integer(self, key: str) -> int:
         got = self.integers(key)

@@ -310,6 +310,11 @@ def parts_of_points(labels: np.ndarray, names: list[str]) -> list[str]:
     return [names[i] for i in labels]
 
 
+def _recogniser_folders(kb) -> set[Path]:
+    """The folders of the segmenter blobs that the KB's live facts name."""
+    return {Path(f["object"]).parent for f in kb.facts(predicate=PART_MODEL)}
+
+
 def _holds_aabl(kb) -> bool:
     try:
         AABL.load(kb, FRAMEWORK)
@@ -451,6 +456,7 @@ class Recogniser:
         KB's facts name are kept in ``directory``."""
         directory = Path(directory).resolve()
         self.check_target(directory)
+        self.check_kb(kb, directory)
         named = named_blobs(kb, directory, PART_MODEL)
         with model_files.replaced(directory, keep=named) as staging:
             blobs = self.segmenter.save(staging)
@@ -471,6 +477,22 @@ class Recogniser:
     def check_target(cls, directory: str | Path) -> None:
         """Refuse a save target that exists and is neither empty nor a saved segmenter."""
         model_files.check_target(directory, cls.saved_in(directory), "part segmenter")
+
+    @classmethod
+    def check_kb(cls, kb, directory: str | Path) -> None:
+        """Refuse to save the recogniser of ``directory`` into a KB that holds
+        another's (:class:`FileExistsError`): a KB holds one part recogniser, whose
+        AABL is its ``see:aabl`` framework, the one an expert's arguments (§6.1)
+        attack. The other is the one whose segmenter's blobs the KB's live facts
+        name, in a folder that still holds it (one moved here holds none there)."""
+        directory = Path(directory).resolve()
+        others = sorted(d for d in _recogniser_folders(kb) if d != directory and cls.saved_in(d))
+        if others:
+            raise FileExistsError(
+                f"the KB already holds the part recogniser saved in {others[0]} (its AABL is "
+                f"the framework {FRAMEWORK}), and a KB holds one; give {directory} a KB of "
+                f"its own, or teach the one in {others[0]}"
+            )
 
     @staticmethod
     def saved_in(directory: str | Path) -> bool:
@@ -523,9 +545,11 @@ class Recogniser:
                             f"{FRAMEWORK} (its AABL); teach with the KB it was saved with"
                         ) from None
             elif _holds_aabl(kb):
+                saved = ", ".join(map(str, sorted(_recogniser_folders(kb)))) or "a folder"
                 raise FileExistsError(
-                    f"the KB already holds a part recogniser's AABL ({FRAMEWORK}), but "
-                    f"{directory} holds no segmenter; give the --model it was saved with"
+                    f"the KB already holds a part recogniser's AABL ({FRAMEWORK}), saved with "
+                    f"the segmenter in {saved}, but {directory} holds no segmenter; give the "
+                    "--model it was saved with"
                 )
             else:
                 recogniser = cls()

@@ -433,6 +433,31 @@ CLOUDS = {"views": generate_dataset, "complete": generate_complete}
 """The two kinds of synthetic cloud by name: camera views or whole models."""
 
 
+def remove_labelled(out_dir: Path) -> int:
+    """Remove what :func:`write_labelled` wrote into ``out_dir`` (its ``parts.json``
+    and the category folders of clouds), so that a new set does not mix with an old
+    one; returns how many clouds went. A folder holding anything else is refused
+    (:class:`FileExistsError`, naming it) and nothing is removed."""
+    if not out_dir.is_dir():
+        return 0
+    entries = list(out_dir.iterdir())
+    folders = [e for e in entries if e.is_dir() and e.name in CATEGORIES]
+    clouds = [c for folder in folders for c in folder.iterdir()]
+    foreign = [e for e in entries if e not in folders and e.name != "parts.json"]
+    foreign += [c for c in clouds if c.suffix not in (".pcd", ".ply") or not c.is_file()]
+    if foreign:
+        raise FileExistsError(
+            f"{out_dir} holds {foreign[0]}, which `seewhy data synth` does not write; "
+            "nothing removed"
+        )
+    for cloud in clouds:
+        cloud.unlink()
+    for folder in folders:
+        folder.rmdir()
+    (out_dir / "parts.json").unlink(missing_ok=True)
+    return len(clouds)
+
+
 def write_labelled(views: Iterable[View], out_dir: Path, fmt: str = "pcd") -> list[Path]:
     """Write ``views`` as ``seewhy data synth`` lays them out (and ``seewhy see-teach``
     reads them): ``out_dir/<category>/<instance>_<view>.<fmt>`` with each point's part

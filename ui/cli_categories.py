@@ -41,12 +41,13 @@ from ui.cli_kb import (
     JsonFlag,
     require_directory,
     require_folder,
+    require_image,
     shown_time,
     user_errors,
 )
 from ui.cli_learn import KbUrl
 
-out = Console()
+out = Console(markup=False)  # names and paths are shown as given, never as markup
 ModelDir = Annotated[
     Path, typer.Option("--model", help="Local-HDP model directory (created by teach).")
 ]
@@ -94,7 +95,8 @@ def teach(
     with user_errors():
         PerceptionAgent.check_target(model)
         views = _read_all(clouds)
-        with KnowledgeBase(kb) as store:
+        # a new model's first teach makes the KB; a taught one's KB must be there
+        with KnowledgeBase(kb, existing=PerceptionAgent.saved_in(model)) as store:
             taught = ((c.points, c.normals) for _, c in tracked(views, f"teaching {label}"))
             agent = PerceptionAgent.teach_saved(model, label, taught, store, dictionary, actor)
             txid = last_written(store, LOCAL_HDP, model, [f"category:{label}"])
@@ -142,11 +144,13 @@ def ask(
     have visual words likelier under the answer than under the runner-up
     (perception.word_evidence; --png draws them). The KB gets the fact (object,
     like_category, label) with its confidence; the object is the cloud's file
-    name without its suffix, or --id."""
+    name without its suffix (with its folder's name in front where clouds of the
+    run share that name: mug/000_00), or --id."""
     require_directory(json_file, "--json")
-    require_directory(png, "--png")
+    png = require_image(png, "--png")
     if object_id and len(clouds) > 1:
         raise typer.BadParameter("names one object; give one cloud with it", param_hint="--id")
+    names = [object_id] if object_id else object_names(clouds)
     with user_errors():
         views = _read_all(clouds)
         if not PerceptionAgent.saved_in(model):
@@ -162,29 +166,54 @@ def ask(
                 param_hint="--model",
             )
         answers = [
-            (path, *agent.explained(cloud.points, cloud.normals))
-            for path, cloud in tracked(views, "asking")
+            (name, path, *agent.explained(cloud.points, cloud.normals))
+            for name, (path, cloud) in zip(names, tracked(views, "asking"), strict=True)
         ]
         with (
-            KnowledgeBase(kb) as store,
+            KnowledgeBase(kb, existing=True) as store,
             store.transaction(actor, source="perception", note="seewhy perceive ask") as tx,
         ):
-            for path, answer, evidence in answers:
-                agent.record(tx, object_id or path.stem, answer, evidence)
+            for name, _, answer, evidence in answers:
+                agent.record(tx, name, answer, evidence)
     taught, topics = agent.learner.views, agent.learner.n_topics()
-    for path, answer, evidence in answers:
-        out.print(answer.text(path.name, taught), highlight=False)
+    for name, path, answer, evidence in answers:
+        recorded = "" if name == path.stem else f" (in the KB: {name})"
+        out.print(answer.text(path.name, taught) + recorded, highlight=False)
         if evidence is not None:
             out.print(f"  {evidence.text()}", highlight=False)
         out.print(_ranking(answer, taught, topics))
     if json_file is not None:
-        doc = [_as_json(path, object_id or path.stem, a, e) for path, a, e in answers]
+        doc = [_as_json(path, name, a, e) for name, path, a, e in answers]
         json_file.write_text(json.dumps(doc, indent=1) + "\n")
-    drawn = [word_leaning(e, path.name) for path, _, e in answers if e is not None]
+    drawn = [word_leaning(e, path.name) for _, path, _, e in answers if e is not None]
     if png is not None and drawn:
         out.print(f"keypoints by the category they lean to: {render_segmentations(drawn, png)}")
     elif png is not None:
         out.print(f"no {png} drawn: with one category known there is no runner-up to weigh")
+
+
+def object_names(clouds: list[Path]) -> list[str]:
+    """Each cloud's object name in the KB: its file name without the suffix, or,
+    where clouds of one run share that name (``mug/000_00.pcd``, ``bowl/000_00.pcd``),
+    its folder's name and that (``mug/000_00``), so that they stay apart. The same
+    file given twice is one object; two that would still share a name are refused."""
+    stems = [path.stem for path in clouds]
+    names = [
+        f"{path.parent.name}/{path.stem}" if stems.count(path.stem) > 1 else path.stem
+        for path in clouds
+    ]
+    files: dict[str, set[Path]] = {}
+    for name, path in zip(names, clouds, strict=True):
+        files.setdefault(name, set()).add(path.resolve())
+    for name, paths in files.items():
+        if len(paths) > 1:
+            shown = ", ".join(sorted(map(str, paths)))
+            raise typer.BadParameter(
+                f"{shown} would be one object, {name!r}, in the KB; ask them one at a time"
+                " with --id",
+                param_hint="CLOUDS",
+            )
+    return names
 
 
 def _ranking(answer: Answer, taught: dict[str, int], topics: dict[str, int]) -> Table:
@@ -224,7 +253,7 @@ def forget(
     with user_errors():
         if not PerceptionAgent.saved_in(model):  # before the KB is opened (or created)
             raise FileNotFoundError(f"no perception model in {model}")
-        with KnowledgeBase(kb) as store:
+        with KnowledgeBase(kb, existing=True) as store:
             try:
                 views = PerceptionAgent.forget_saved(model, label, store, actor)
             except KeyError as exc:

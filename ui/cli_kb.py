@@ -12,6 +12,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 from rich.table import Table
+from rich.text import Text
 
 from kb import formats
 from kb.errors import KBError
@@ -28,8 +29,8 @@ retract_app = typer.Typer(
 app.add_typer(add_app, name="add")
 app.add_typer(retract_app, name="retract")
 
-out = Console()
-err = Console(stderr=True)
+out = Console(markup=False)  # names and paths are shown as given, never as markup
+err = Console(stderr=True, markup=False)
 FACT_OBJECT_WIDTH = 32  # longer objects are cut in `kb facts`' table, not in --json
 
 KbUrl = Annotated[
@@ -55,7 +56,7 @@ def user_errors() -> Iterator[None]:
         yield
     except (formats.FormatError, CloudFormatError, ModelFormatError, KBError, FrameworkError,
             OSError) as exc:  # fmt: skip
-        err.print(f"[bold red]error:[/] {exc}", highlight=False, markup=True, soft_wrap=True)
+        err.print(Text.assemble(("error:", "bold red"), f" {exc}"), highlight=False, soft_wrap=True)
         raise typer.Exit(2) from None
 
 
@@ -70,6 +71,27 @@ def require_directory(path: Path | None, option: str) -> None:
         )
     if path.is_dir():
         raise typer.BadParameter(f"{path} is a directory, not a file", param_hint=option)
+
+
+def require_image(path: Path | None, option: str) -> Path | None:
+    """An image file option, checked as :func:`require_directory` checks a file
+    before any work is done; its suffix is its format, one that matplotlib writes
+    (``.png`` when it has none). Returns the path the image will have."""
+    if path is None:
+        return None
+    if not path.suffix:
+        path = path.with_name(path.name + ".png")
+    require_directory(path, option)
+    from matplotlib.backend_bases import FigureCanvasBase  # only when an image is asked for
+
+    formats = FigureCanvasBase.get_supported_filetypes()
+    if path.suffix[1:].lower() not in formats:
+        known = ", ".join(f".{name}" for name in sorted(formats))
+        raise typer.BadParameter(
+            f"{path.name}: no image format {path.suffix!r} (matplotlib writes {known})",
+            param_hint=option,
+        )
+    return path
 
 
 def require_folder(path: Path | None, option: str) -> None:
@@ -89,7 +111,7 @@ def open_kb(url: str | None, *, create: bool = False) -> KnowledgeBase:
 def init(kb: KbUrl = None) -> None:
     """Create (or upgrade) the knowledge base schema."""
     with user_errors(), open_kb(kb, create=True) as store:
-        out.print(f"knowledge base ready at [bold]{store.url}[/]")
+        out.print(f"knowledge base ready at {store.url}")
 
 
 @app.command("import")
@@ -118,7 +140,7 @@ def import_(
         txid = store.import_document(doc, name, actor=actor, note=note or f"import {file}")
         out.print(
             f"imported {len(doc.arguments)} arguments and {len(doc.relations)} relations "
-            f"into [bold]{name}[/] (revision {txid})"
+            f"into {name} (revision {txid})"
         )
 
 

@@ -24,10 +24,10 @@ from learners.explain import explain_prediction
 from learners.multi_success import RewardABL
 from learners.persistence import META
 from learners.plots import learning_curves
-from ui.cli_kb import require_directory
+from ui.cli_kb import require_directory, require_image
 from ui.iccma import BadInput, bad_input
 
-out = Console()
+out = Console(markup=False)  # names and paths are shown as given, never as markup
 learner_app = typer.Typer(no_args_is_help=True, help="A learner checkpointed in the KB.")
 KbUrl = Annotated[
     str | None,
@@ -61,7 +61,7 @@ def learn(
 ) -> None:
     """Evaluate learners online on a thesis scenario or data set (thesis §2.5)."""
     require_directory(json_file, "--json")
-    require_directory(plot, "--plot")
+    plot = require_image(plot, "--plot")
     with bad_input("seewhy learn"):
         names = [m.strip() for m in methods.split(",") if m.strip()]
         try:
@@ -105,6 +105,7 @@ def learn(
         json_file.write_text(json.dumps(result, indent=1) + "\n", encoding="utf-8")
     if plot is not None:
         learning_curves(result, plot)
+        out.print(f"learning curves: {plot}")
 
 
 def results_table(result: dict) -> Table:

@@ -18,11 +18,11 @@ from rich.progress import Progress
 from rich.table import Table
 
 from perception.evaluate import EvalPlan, full_evaluation
-from perception.synthetic import CATEGORIES, CLOUDS, write_labelled
+from perception.synthetic import CATEGORIES, CLOUDS, remove_labelled, write_labelled
 from ui import cli_categories
 from ui.cli_kb import require_directory, require_folder, user_errors
 
-out = Console()
+out = Console(markup=False)  # names and paths are shown as given, never as markup
 data_app = typer.Typer(no_args_is_help=True, help="Synthetic data.")
 PERCEIVE_HELP = "Local-HDP category recognition: teach, ask, forget (§4.3.5); evaluate (§4.4)."
 perceive_app = typer.Typer(no_args_is_help=True, help=PERCEIVE_HELP)
@@ -43,16 +43,30 @@ def synth(
             " of camera views; --views then counts samples per instance.",
         ),
     ] = False,
+    replace: Annotated[
+        bool,
+        typer.Option("--replace", help="Remove what an earlier data synth wrote in --out first."),
+    ] = False,
 ) -> None:
     """Write labelled synthetic clouds of household objects, with their part names.
 
     Partial views (or, with --complete, whole models with their surface normals):
     DIR/<category>/<instance>_<view>.<fmt> with a per-point `label` field (the
-    part's index) and DIR/parts.json (each category's part names)."""
+    part's index) and DIR/parts.json (each category's part names). DIR must be
+    new or empty, so that no clouds of an earlier set are taught with these;
+    --replace removes an earlier set first."""
     if fmt not in ("pcd", "ply"):
         raise typer.BadParameter("--format must be pcd or ply")
     require_folder(out_dir, "--out")
+    if not replace and out_dir.is_dir() and any(out_dir.iterdir()):
+        raise typer.BadParameter(
+            f"{out_dir} is not empty; give a new or empty folder, or --replace to remove "
+            "what an earlier `seewhy data synth` wrote there",
+            param_hint="--out",
+        )
     with user_errors():
+        if replace:
+            remove_labelled(out_dir)
         write_labelled(CLOUDS["complete" if complete else "views"](None, per_category, views, seed),
                        out_dir, fmt)  # fmt: skip
     kind = "complete samples" if complete else "views"

@@ -26,7 +26,7 @@ from ui.cli_kb import DEFAULT_FRAMEWORK, require_directory
 from ui.iccma import ENGINES, BadInput, EngineOption, bad_input, check_choice, solve
 from ui.regress import Report, SuiteError, run_suite
 
-out = Console()
+out = Console(markup=False)  # names and paths are shown as given, never as markup
 
 
 def why(

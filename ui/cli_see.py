@@ -29,10 +29,10 @@ from perception.recognise import Recogniser, part_subject, parts_of_points
 from perception.render import recognised, render_segmentations
 from perception.synthetic import CATEGORIES, generate_dataset
 from ui.cli_categories import print_undo, tracked
-from ui.cli_kb import Actor, require_directory, require_folder, user_errors
+from ui.cli_kb import Actor, require_directory, require_folder, require_image, user_errors
 from ui.cli_learn import KbUrl
 
-out = Console()
+out = Console(markup=False)  # names and paths are shown as given, never as markup
 ModelDir = Annotated[Path, typer.Option("--model", help="Segmenter model directory.")]
 
 
@@ -57,6 +57,7 @@ def train(
     require_folder(model, "--model")
     # The KB is opened first: one that cannot be opened fails before the teaching.
     with user_errors(), KnowledgeBase(kb) as store:
+        Recogniser.check_kb(store, model)  # before the teaching, which takes a while
         rec = Recogniser()
         for view in generate_dataset(chosen, per_category, views, seed):
             rec.teach_view(view)
@@ -96,7 +97,8 @@ def teach(
         category, names = _category_and_parts(clouds, category, parts)
         read = [(path, read_view(path)) for path in clouds]
         labelled = [(path, cloud, _part_of_each_point(path, cloud, names)) for path, cloud in read]
-        with KnowledgeBase(kb) as store:
+        # a new model's first teach makes the KB; a taught one's KB must be there
+        with KnowledgeBase(kb, existing=Recogniser.saved_in(model)) as store:
             taught = (
                 (cloud.points, each, cloud.normals)
                 for _, cloud, each in tracked(labelled, f"teaching {category}")
@@ -127,6 +129,13 @@ def _category_and_parts(
         names = [p.strip() for p in parts.split(",")]
         if not all(names):
             raise typer.BadParameter(f"an empty part name in {parts!r}", param_hint="--parts")
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise typer.BadParameter(
+                f"{', '.join(twice)} named twice in {parts!r}: label i is the i-th part, so "
+                "two labels would be taught as one part",
+                param_hint="--parts",
+            )
         return category, names
     if not synthesised:
         where = f" (there is no {listing})" if listing else ""
@@ -166,7 +175,7 @@ def see(
     ] = None,
 ) -> None:
     """Segment parts, record them in the KB, recognise the category and explain it."""
-    require_directory(png, "--png")
+    png = require_image(png, "--png")
     require_directory(json_file, "--json")
     with user_errors():
         read = read_view(cloud)
@@ -176,6 +185,12 @@ def see(
             except (FileNotFoundError, NotFoundError) as exc:
                 hint = f"teach one with `seewhy see-train --model {model}` on this KB"
                 raise type(exc)(f"{exc}; {hint}, or run `seewhy demo`") from None
+            if not recogniser.known():  # its teaches undone, as the KB's AABL's were not
+                raise typer.BadParameter(
+                    f"the part segmenter in {model} knows no category; teach one with "
+                    f"`seewhy see-teach CLOUD… --model {model}`",
+                    param_hint="--model",
+                )
             seen = recogniser.see(read.points, store, object_id or cloud.stem, read.normals)
     out.print(seen.text)
     source = "the file's own" if read.normals is not None else "estimated (the file has none)"

@@ -55,6 +55,27 @@ def test_data_synth_complete_writes_whole_models(tmp_path):
     np.testing.assert_allclose(np.linalg.norm(cloud.normals, axis=1), 1.0, atol=1e-6)
 
 
+def _flat(output: str) -> str:
+    """CLI output with rich's box and line breaks taken out."""
+    return " ".join(output.replace("│", " ").split())
+
+
+def test_data_synth_refuses_to_mix_a_new_set_with_an_old_one(tmp_path):
+    out = tmp_path / "s"
+    args = ["data", "synth", "--out", str(out), "--views", "1", "--per-category"]
+    assert runner.invoke(app, [*args, "2"]).exit_code == 0
+    again = runner.invoke(app, [*args, "1", "--seed", "5"])
+    assert again.exit_code == 2 and "not empty" in _flat(again.output)
+    assert sorted(p.name for p in (out / "mug").iterdir()) == ["000_00.pcd", "001_00.pcd"]
+    replaced = runner.invoke(app, [*args, "1", "--seed", "5", "--replace", "--format", "ply"])
+    assert replaced.exit_code == 0, replaced.output
+    assert [p.name for p in (out / "mug").iterdir()] == ["000_00.ply"]  # the old set is gone
+    (out / "notes.txt").write_text("mine\n")
+    kept = runner.invoke(app, [*args, "1", "--replace"])
+    assert kept.exit_code == 2 and "notes.txt" in _flat(kept.output)
+    assert (out / "mug" / "000_00.ply").is_file() and (out / "notes.txt").is_file()
+
+
 @pytest.mark.parametrize(
     ("command", "option"),
     [

@@ -133,6 +133,18 @@ ASCII_PLY = (
         ("a.pcd", ASCII_PCD.replace("TYPE F F F", "TYPE F F Q"), ":4", "field 'z': TYPE Q"),
         ("a.pcd", ASCII_PCD.replace("WIDTH 2", "WIDTH two"), ":5", "WIDTH must be integers"),
         ("a.pcd", ASCII_PCD.replace("POINTS 2", "POINTS 3"), ":7", "not WIDTH × HEIGHT = 2"),
+        (
+            "a.pcd",
+            ASCII_PCD.replace("WIDTH 2\nHEIGHT 1", "WIDTH -2\nHEIGHT -1"),
+            ":5",
+            "WIDTH must not be negative: -2",
+        ),  # fmt: skip
+        (
+            "a.pcd",
+            ASCII_PCD.replace("TYPE F F F", "TYPE F F F\nCOUNT 1 -1 1"),
+            ":5",
+            "COUNT must not be negative",
+        ),  # fmt: skip
         ("a.pcd", ASCII_PCD.replace("DATA ascii", "DATA zipped"), ":8", "unknown PCD DATA kind"),
         ("a.pcd", ASCII_PCD + "1 2 3\n4 5\n", ":10", "expected 3 numbers, found 2"),
         ("a.pcd", ASCII_PCD + "1 2 3\n4 x 6\n", ":10", "'x' is not a number"),

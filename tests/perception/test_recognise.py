@@ -430,9 +430,16 @@ def test_see_teach_refuses_bad_labels_and_mismatched_models_changing_nothing(tmp
     text = " ".join(res.output.split())
     assert res.exit_code == 2 and "the KB already holds a part recogniser's AABL" in text
     other = f"sqlite:///{tmp_path / 'other.db'}"
-    res = runner.invoke(app, [*teach, "--parts", "body,handle", "--model", str(model)]
-                        + ["--kb", other])  # fmt: skip
+    to_other = [*teach, "--parts", "body,handle", "--model", str(model), "--kb", other]
+    res = runner.invoke(app, to_other)  # a mistyped KB of a taught model: none is made
+    assert res.exit_code == 2 and "no knowledge base at" in " ".join(res.output.split())
+    assert not (tmp_path / "other.db").exists()
+    KnowledgeBase(other).close()
+    res = runner.invoke(app, to_other)
     assert res.exit_code == 2 and "the KB has no see:aabl" in " ".join(res.output.split())
+    res = runner.invoke(app, [*teach, "--parts", "body,body", "--model", str(model), "--kb", kb])
+    text = " ".join(res.output.replace("│", " ").split())
+    assert res.exit_code == 2 and "body named twice in 'body,body'" in text, text
     assert not fresh.exists()
     assert {p.name: p.read_bytes() for p in model.iterdir()} == saved
     with KnowledgeBase(kb) as store:
