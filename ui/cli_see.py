@@ -21,6 +21,7 @@ from rich.console import Console
 
 from kb.errors import NotFoundError
 from kb.store import KnowledgeBase
+from perception.agent import PerceptionAgent
 from perception.features import read_view
 from perception.io import Cloud
 from perception.io_checks import CloudFormatError
@@ -51,9 +52,8 @@ def train(
     unknown = [c for c in chosen if c not in CATEGORIES]
     if unknown or not chosen:
         known = ", ".join(CATEGORIES)
-        raise typer.BadParameter(
-            f"unknown categories {unknown}; known: {known}", param_hint="--categories"
-        )
+        problem = f"no category {', '.join(unknown)}" if unknown else "no category given"
+        raise typer.BadParameter(f"{problem}; known: {known}", param_hint="--categories")
     require_folder(model, "--model")
     # The KB is opened first: one that cannot be opened fails before the teaching.
     with user_errors(), KnowledgeBase(kb) as store:
@@ -179,12 +179,14 @@ def see(
     require_directory(json_file, "--json")
     with user_errors():
         read = read_view(cloud)
+        if not Recogniser.saved_in(model):
+            raise FileNotFoundError(_no_segmenter(model))
         with KnowledgeBase(kb, existing=True) as store:
             try:
                 recogniser = Recogniser.load(model, store)
-            except (FileNotFoundError, NotFoundError) as exc:
+            except NotFoundError as exc:
                 hint = f"teach one with `seewhy see-train --model {model}` on this KB"
-                raise type(exc)(f"{exc}; {hint}, or run `seewhy demo`") from None
+                raise NotFoundError(f"{exc}; {hint}, or run `seewhy demo`") from None
             if not recogniser.known():  # its teaches undone, as the KB's AABL's were not
                 raise typer.BadParameter(
                     f"the part segmenter in {model} knows no category; teach one with "
@@ -201,6 +203,19 @@ def see(
     if json_file is not None:
         doc = {"cloud": str(cloud), "object": object_id or cloud.stem, **seen.to_dict()}
         json_file.write_text(json.dumps(doc, indent=1) + "\n")
+
+
+def _no_segmenter(model: Path) -> str:
+    """Why ``model`` is no part recogniser's directory, and what to give instead."""
+    if model.is_file():
+        return f"{model} is a file, not a part recogniser's directory (--model)"
+    if PerceptionAgent.saved_in(model):
+        return (f"{model} holds a Local-HDP model (`seewhy perceive`), not a part "
+                "segmenter; give the --model of see-train or see-teach")  # fmt: skip
+    if model.is_dir() and any(model.iterdir()):
+        return f"{model} holds other files, not a part segmenter"
+    return (f"{model} holds no part segmenter; teach one with `seewhy see-train --model "
+            f"{model}` or `seewhy see-teach … --model {model}`, or run `seewhy demo`")  # fmt: skip
 
 
 def register(app: typer.Typer) -> None:

@@ -1,6 +1,7 @@
 """The CLI commands on tiny inputs, and the real-data recognition smoke test."""
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -498,3 +499,54 @@ def test_two_teaches_of_one_model_at_once_both_count(tmp_path, good_dir):
             f["subject"]: f["object"] for f in kb.facts() if f["predicate"] == "taught_views"
         }
     assert counted == {"category:plate": "1", "category:bottle": "1", "category:bowl": "1"}
+
+
+def test_a_taught_model_is_not_taught_asked_or_forgotten_through_a_kb_that_is_not_there(
+    tmp_path, good_dir
+):
+    """A mistyped --kb would split the model's facts over two KBs (and name an undo
+    in the wrong one): refused, and no KB file made; the model is unchanged."""
+    kb_url, model = f"sqlite:///{tmp_path / 'kb.db'}", tmp_path / "model"
+    options = ["--model", str(model), "--dictionary-size", "20"]
+    for label in ("bowl", "vase"):
+        cloud = str(good_dir / f"{label}.pcd")
+        res = runner.invoke(app, ["perceive", "teach", label, cloud, *options, "--kb", kb_url])
+        assert res.exit_code == 0, res.output
+    saved = {p.name: p.read_bytes() for p in model.iterdir()}
+    typo = f"sqlite:///{tmp_path / 'kbb.db'}"
+    for command in (["teach", "plate", str(good_dir / "plate.pcd"), "--dictionary-size", "20"],
+                    ["ask", str(good_dir / "vase.pcd")], ["forget", "bowl"]):  # fmt: skip
+        res = runner.invoke(app, ["perceive", *command, "--model", str(model), "--kb", typo])
+        text = " ".join(res.output.split())
+        assert res.exit_code == 2 and f"no knowledge base at {typo}" in text, (command, text)
+    assert not (tmp_path / "kbb.db").exists()
+    assert {p.name: p.read_bytes() for p in model.iterdir()} == saved
+
+
+def test_perceive_ask_keeps_clouds_of_one_name_apart_in_the_kb(tmp_path, good_dir):
+    kb_url, model = f"sqlite:///{tmp_path / 'kb.db'}", tmp_path / "model"
+    for label in ("bowl", "vase"):
+        res = runner.invoke(
+            app,
+            ["perceive", "teach", label, str(good_dir / f"{label}.pcd")]
+            + ["--model", str(model), "--kb", kb_url, "--dictionary-size", "20"],
+        )
+        assert res.exit_code == 0, res.output
+        (tmp_path / label).mkdir()
+        shutil.copy(good_dir / f"{label}.pcd", tmp_path / label / "view.pcd")
+    clouds = [str(tmp_path / label / "view.pcd") for label in ("bowl", "vase")]
+    answers = tmp_path / "answers.json"
+    res = runner.invoke(app, ["perceive", "ask", *clouds, "--model", str(model), "--kb", kb_url]
+                        + ["--json", str(answers)])  # fmt: skip
+    assert res.exit_code == 0, res.output
+    text = " ".join(res.output.split())
+    assert "(in the KB: bowl/view)" in text and "(in the KB: vase/view)" in text
+    assert [a["object"] for a in json.loads(answers.read_text())] == ["bowl/view", "vase/view"]
+    with KnowledgeBase(kb_url) as kb:
+        assert {f["subject"] for f in kb.facts(predicate="like_category")} == {
+            "bowl/view",
+            "vase/view",
+        }
+    twice = runner.invoke(app, ["perceive", "ask", clouds[0], clouds[0], "--model", str(model),
+                                "--kb", kb_url])  # fmt: skip
+    assert twice.exit_code == 0, twice.output  # one file twice: one object

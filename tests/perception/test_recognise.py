@@ -186,9 +186,23 @@ def test_cli_train_then_see(tmp_path) -> None:
     assert ("recognised_as", doc["category"]) in recorded
     assert {("has_part", p["part"]) for p in doc["parts"]} <= recorded
     assert doc["instance"]["like"] == doc["explanation"]["instance"]["like"]
+    res = runner.invoke(app, [*args[:-1], str(tmp_path / "drawn")])  # no suffix: a PNG
+    assert res.exit_code == 0 and "drawn.png" in res.output  # where it went, as written
+    assert (tmp_path / "drawn.png").read_bytes().startswith(b"\x89PNG")
     # Bad input: a clear one-line error, exit 2, and nothing written to the KB.
     with KnowledgeBase(kb) as store:
         before = len(store.transactions())
+    res = runner.invoke(app, [*args[:-1], str(tmp_path / "parts.txt")])
+    assert res.exit_code == 2 and "no image format '.txt'" in " ".join(res.output.split())
+    second = tmp_path / "second-model"  # a KB holds one part recogniser (its see:aabl)
+    res = runner.invoke(
+        app,
+        ["see-train", "--model", str(second), "--kb", kb]
+        + ["--categories", "can", "--per-category", "1", "--views", "1"],
+    )
+    text = " ".join(res.output.split())
+    assert res.exit_code == 2 and f"already holds the part recogniser saved in {model}" in text
+    assert not second.exists()
     broken = tmp_path / "broken.ply"
     header, end, _ = (tmp_path / "whole.ply").read_bytes().partition(b"end_header\n")
     broken.write_bytes(header + end)  # the vertices are cut off
@@ -202,7 +216,18 @@ def test_cli_train_then_see(tmp_path) -> None:
     assert res.exit_code == 2 and "12 points; a view needs at least 13" in res.output
     mug = str(tmp_path / "mug.pcd")
     res = runner.invoke(app, ["see", mug, "--model", str(tmp_path), "--kb", kb])
-    assert res.exit_code == 2 and "holds no saved part segmenter" in res.output
+    assert res.exit_code == 2 and "holds other files, not a part segmenter" in res.output
+    assert "see-train --model" not in res.output  # which would refuse that folder
+    local_hdp = tmp_path / "perceive-model"
+    local_hdp.mkdir()
+    (local_hdp / "descriptor.json").write_text("{}")
+    for where, problem in (
+        (local_hdp, "holds a Local-HDP model (`seewhy perceive`)"),
+        (local_hdp / "descriptor.json", "is a file, not a part recogniser's"),
+        (tmp_path / "new", "holds no part segmenter; teach one with"),
+    ):
+        res = runner.invoke(app, ["see", mug, "--model", str(where), "--kb", kb])
+        assert res.exit_code == 2 and problem in " ".join(res.output.split()), res.output
     broken_model = tmp_path / "broken-model"
     shutil.copytree(model, broken_model)
     (broken_model / "parts.json").write_text('{"config": {}}')  # the other entries are missing
@@ -225,7 +250,9 @@ def test_see_train_refuses_unknown_categories_and_an_unopenable_kb(tmp_path) -> 
     runner = CliRunner()
     kb, model = f"sqlite:///{tmp_path / 'kb.db'}", str(tmp_path / "model")
     res = runner.invoke(app, ["see-train", "--model", model, "--kb", kb, "--categories", "mug,ufo"])
-    assert res.exit_code == 2 and "unknown categories ['ufo']" in res.output
+    assert res.exit_code == 2 and "no category ufo; known: mug" in " ".join(res.output.split())
+    res = runner.invoke(app, ["see-train", "--model", model, "--kb", kb, "--categories", " , "])
+    assert res.exit_code == 2 and "no category given" in res.output
     res = runner.invoke(app, ["see-train", "--model", model, "--kb", "bogus://x"])
     assert res.exit_code == 2 and "cannot open the KB bogus://x" in res.output
     assert not (tmp_path / "model").exists()
@@ -444,3 +471,18 @@ def test_see_teach_refuses_bad_labels_and_mismatched_models_changing_nothing(tmp
     assert {p.name: p.read_bytes() for p in model.iterdir()} == saved
     with KnowledgeBase(kb) as store:
         assert len(store.transactions()) == before
+
+
+def test_see_with_a_segmenter_that_knows_no_category_says_so(tmp_path) -> None:
+    """A segmenter whose teaches were all undone, beside an AABL the KB still has."""
+    kb = f"sqlite:///{tmp_path / 'kb.db'}"
+    with KnowledgeBase(kb) as store:
+        Recogniser().save(tmp_path / "model", store)
+    view = generate_dataset(["mug"], per_category=1, views=1, seed=0)[0]
+    write_pcd(tmp_path / "mug.pcd", view.points)
+    res = CliRunner().invoke(
+        app, ["see", str(tmp_path / "mug.pcd"), "--model", str(tmp_path / "model"), "--kb", kb]
+    )
+    text = " ".join(res.output.replace("│", " ").split())
+    assert res.exit_code == 2 and "knows no category; teach one with" in text, text
+    assert "Traceback" not in res.output
