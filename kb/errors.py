@@ -27,8 +27,14 @@ class StaleRevisionError(KBError):
     """A write was based on an older revision of the framework than the current one."""
 
     def __init__(self, framework: str, expected: int, actual: int) -> None:
-        super().__init__(
-            f"framework {framework!r} changed since revision {expected} "
-            f"(now at revision {actual}); reload and try again"
-        )
+        if expected > actual:  # not stale: a revision the framework has not reached
+            message = (
+                f"revision {expected} is ahead of framework {framework!r} (at revision {actual})"
+            )
+        else:
+            message = (
+                f"framework {framework!r} changed since revision {expected} "
+                f"(now at revision {actual}); reload and try again"
+            )
+        super().__init__(message)
         self.framework, self.expected, self.actual = framework, expected, actual

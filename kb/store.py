@@ -17,7 +17,9 @@ from __future__ import annotations
 import functools
 import getpass
 import json
+import math
 import os
+import sqlite3
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -27,7 +29,7 @@ from typing import Any
 
 import numpy as np
 from sqlalchemy import Connection, and_, exists, func, insert, literal, or_, select, update
-from sqlalchemy.exc import ArgumentError, NoSuchModuleError, OperationalError
+from sqlalchemy.exc import ArgumentError, DatabaseError, NoSuchModuleError
 
 from kb import schema as s
 from kb.engine import (
@@ -150,6 +152,10 @@ class Change:
     after: Any
     actor: str
     time: str
+    source: str | None = None
+    """The transaction's source (learner, perception, expert, import)."""
+    note: str | None = None
+    """The transaction's note: why the change was made."""
 
 
 @dataclass(frozen=True)
@@ -197,9 +203,28 @@ def _check_source(source: str) -> None:
         raise IntegrityError(f"source must be one of {', '.join(SOURCES)}, not {source!r}")
 
 
+def _check_weight(weight: float | None, what: str = "weight") -> None:
+    """Refuse a weight that is not a finite number (None: no weight): infinity and
+    NaN cannot be exported, and NaN would be stored as no weight at all."""
+    if weight is None:
+        return
+    try:
+        finite = math.isfinite(weight)
+    except TypeError:
+        raise IntegrityError(f"{what} must be a number, not {weight!r}") from None
+    if not finite:
+        raise IntegrityError(f"{what} must be finite, not {weight!r}")
+
+
 def _check_name(name: object, what: str = "argument name") -> None:
     if not isinstance(name, str) or not name.strip():
         raise IntegrityError(f"{what} must be a non-empty string")
+
+
+def check_framework_name(name: object) -> None:
+    """Refuse a framework name that is not a non-empty string (:class:`IntegrityError`),
+    as creating a framework does: for callers that check before they open a KB."""
+    _check_name(name, "framework name")
 
 
 class Transaction:
@@ -242,6 +267,8 @@ class Transaction:
         """Refuse the transaction when ``framework`` moved past revision ``expected``."""
         if expected is None:
             return
+        if isinstance(expected, bool) or not isinstance(expected, int) or expected < 0:
+            raise IntegrityError(f"expected revision must be a number 0 or more, not {expected!r}")
         row = self.conn.execute(
             select(s.frameworks.c.revision)
             .where(s.frameworks.c.name == framework)
@@ -314,6 +341,7 @@ class Transaction:
         source = source or self.source
         _check_source(source)
         _check_name(name)
+        _check_weight(weight)
         fid = self.framework_id(framework, create=create_framework)
         if self._live_argument(fid, name) is not None:
             raise DuplicateError(f"argument {name!r} already exists in framework {framework!r}")
@@ -397,6 +425,7 @@ class Transaction:
         _check_source(provenance)
         if kind not in RELATION_KINDS:
             raise IntegrityError(f"relation kind must be attack or support, not {kind!r}")
+        _check_weight(weight)
         fid = self.framework_id(framework)
         src_key, dst_key = self._live_keys(framework, fid, kind, src, dst)
         if self._live_relation(fid, kind, src_key, dst_key) is not None:
@@ -515,7 +544,7 @@ class Transaction:
         already live in the KB, collapse.  Returns the counts
         ``(arguments, relations)`` inserted.
         """
-        name = framework or doc.name
+        name = doc.name if framework is None else framework
         fid = self.framework_id(name, create=True)
         names = [arg.name for arg in doc.arguments]
         seen: set[str] = set()
@@ -524,6 +553,7 @@ class Transaction:
                 raise DuplicateError(f"import: argument {arg.name!r} appears twice in the document")
             seen.add(arg.name)
             _check_source(arg.source)
+            _check_weight(arg.weight, f"import: argument {arg.name!r}: weight")
         live, keys = self._import_keys(fid, names)
         arg_rows = [
             (fid, key, arg.name, arg.label, _premises(arg.premises), arg.conclusion, arg.weight,
@@ -545,6 +575,7 @@ class Transaction:
                         f"names unknown argument {end!r}"
                     )
             _check_source(rel.provenance)
+            _check_weight(rel.weight, f"import: {rel.kind} {rel.src!r} -> {rel.dst!r}: weight")
             edge = (rel.kind, key_of[rel.src], key_of[rel.dst])
             if edge in taken:
                 continue
@@ -567,6 +598,10 @@ class Transaction:
         fid = self.framework_id(framework, create=True)
         _, keys = self._import_keys(fid, fw.names)
         weights = fw.argument_weights if isinstance(fw, BAF) else {}
+        for arg, weight in weights.items():
+            _check_weight(weight, f"import: argument {arg!r}: weight")
+        for (src, dst), weight in (fw.support_weights if isinstance(fw, BAF) else {}).items():
+            _check_weight(weight, f"import: support {src!r} -> {dst!r}: weight")
         arg_rows = zip(
             repeat(fid), keys, fw.names, repeat(None), repeat(None), repeat(None),
             [weights.get(n) for n in fw.names] if weights else repeat(None),
@@ -668,6 +703,7 @@ class Transaction:
                 e: self._describe(e, t.c.created_tx == self.txid) for e, t in s.LIVE_TABLES.items()
             },
         }
+        self._refuse_nothing_left(txid, summary)
         for table in s.LIVE_TABLES.values():
             fids = self.conn.execute(
                 select(table.c.framework_id)
@@ -712,6 +748,29 @@ class Transaction:
             raise IntegrityError(
                 f"cannot undo: transaction {txid} is undone already, by {by} "
                 f"(undoing {by} redoes it)"
+            )
+
+    def _refuse_nothing_left(self, txid: int, summary: dict[str, Any]) -> None:
+        """Refuse an undo that would change nothing although ``txid`` changed rows:
+        everything it made is retracted already (by the transactions named), and it
+        retracted nothing. Such an undo would stand for ``txid`` and block undoing
+        it once what it made is back (undo the retraction, then ``txid``)."""
+        if any(part[e]["count"] for part in (summary["retracted"], summary["restored"])
+               for e in s.LIVE_TABLES):  # fmt: skip
+            return
+        by: set[int] = set()
+        for table in s.LIVE_TABLES.values():
+            by.update(
+                self.conn.execute(
+                    select(table.c.retracted_tx).where(table.c.created_tx == txid).distinct()
+                ).scalars()
+            )
+        by.discard(None)
+        if by:
+            names = ", ".join(map(str, sorted(by)))
+            raise IntegrityError(
+                f"cannot undo: nothing of transaction {txid} is left to undo "
+                f"(what it made was retracted by transaction {names})"
             )
 
     def _retract_where(self, table: Any, condition: Any) -> None:
@@ -858,6 +917,15 @@ def _int_columns(rows: Sequence[Sequence[int]], width: int) -> list[np.ndarray]:
     return [flat[i::width] for i in range(width)]
 
 
+def _unavailable(url: str, exc: Exception) -> str:
+    """The one-line reason why the KB at ``url`` cannot be opened, from ``exc`` (a bad
+    URL, a missing driver module, or the database's own refusal)."""
+    reason = getattr(exc, "orig", None) or exc
+    if isinstance(reason, sqlite3.DatabaseError) and "not a database" in str(reason):
+        return f"{shown_url(url)}: not an SQLite database ({reason})"
+    return f"cannot open the KB {shown_url(url)}: {reason}"
+
+
 def _no_kb(url: str) -> str:
     return f"no knowledge base at {shown_url(url)} (`seewhy kb init --kb URL` makes one)"
 
@@ -877,16 +945,22 @@ class KnowledgeBase:
             self.engine = make_engine(self.url)
             with_retry(lambda: self._migrate(existing))
         except NotFoundError:
-            self.engine.dispose()
+            self._dispose()
             raise
-        except (ArgumentError, NoSuchModuleError, OperationalError) as exc:
-            reason = getattr(exc, "orig", None) or exc
-            raise UnavailableError(f"cannot open the KB {shown_url(self.url)}: {reason}") from exc
+        except (ArgumentError, NoSuchModuleError, DatabaseError) as exc:
+            self._dispose()
+            raise UnavailableError(_unavailable(self.url, exc)) from exc
         except ModuleNotFoundError as exc:
             raise UnavailableError(
                 f"cannot open the KB {shown_url(self.url)}: its database driver {exc.name!r} is"
                 " not installed (seewhy's setup installs the sqlite and postgresql ones)"
             ) from exc
+
+    def _dispose(self) -> None:
+        """Release the engine of a KB that could not be opened (if one was made)."""
+        engine = getattr(self, "engine", None)
+        if engine is not None:
+            engine.dispose()
 
     def _migrate(self, existing: bool) -> None:
         with write_connection(self.engine) as conn:
@@ -1002,7 +1076,7 @@ class KnowledgeBase:
     def import_document(self, doc: Document, framework: str | None = None, **meta: Any) -> int:
         """Bulk-import ``doc`` in one transaction (all or nothing); returns the txid."""
         meta.setdefault("source", "import")
-        name = framework or doc.name
+        name = doc.name if framework is None else framework
         return self._write("import_document", (doc, name), {}, framework=name, **meta)
 
     def import_framework(self, fw: AF, framework: str, **meta: Any) -> int:
@@ -1056,6 +1130,22 @@ class KnowledgeBase:
             raise NotFoundError(f"no framework named {name!r}")
         return row
 
+    @classmethod
+    def _framework_at(
+        cls, conn: Connection, name: str, at_revision: int | None, *, existed: bool = False
+    ) -> Any:
+        """The framework row of ``name``, refused (:class:`NotFoundError`) when
+        ``at_revision`` is one the KB has not reached, and with ``existed`` when it
+        is one before the framework was created (whose state "then" reads as empty)."""
+        cls._require_revision(conn, at_revision)
+        row = cls._framework(conn, name)
+        if existed and at_revision is not None and at_revision < row.created_tx:
+            raise NotFoundError(
+                f"framework {name!r} did not exist at revision {at_revision} "
+                f"(it was created at revision {row.created_tx})"
+            )
+        return row
+
     @staticmethod
     def _require_revision(conn: Connection, at_revision: int | None) -> None:
         """Refuse a revision the KB has not reached (or a negative one): reading the
@@ -1088,20 +1178,25 @@ class KnowledgeBase:
     def arguments(self, framework: str, at_revision: int | None = None) -> list[ArgumentRecord]:
         """The framework's arguments at ``at_revision`` (now when None), in creation order."""
         with self._read() as conn:
-            self._require_revision(conn, at_revision)
-            rows = self._argument_rows(conn, self._framework(conn, framework).id, at_revision)
+            fid = self._framework_at(conn, framework, at_revision).id
+            rows = self._argument_rows(conn, fid, at_revision)
         return [_argument_record(row) for row in rows]
 
     def relations(self, framework: str, at_revision: int | None = None) -> list[RelationRecord]:
         """The framework's attacks and supports at ``at_revision``, in creation order."""
-        return self.export_document(framework, at_revision).relations
+        return self._document(framework, at_revision, existed=False).relations
 
     def export_document(self, framework: str, at_revision: int | None = None) -> Document:
         """The framework as a :class:`Document` (for the format writers), read in one
-        consistent transaction."""
+        consistent transaction. A revision before the framework was created is
+        refused (:class:`NotFoundError`): there is no framework to write."""
+        return self._document(framework, at_revision, existed=True)
+
+    def _document(self, framework: str, at_revision: int | None, *, existed: bool) -> Document:
+        """The framework at ``at_revision`` as a :class:`Document` (see
+        :meth:`_framework_at` for ``existed``)."""
         with self._read() as conn:
-            self._require_revision(conn, at_revision)
-            fid = self._framework(conn, framework).id
+            fid = self._framework_at(conn, framework, at_revision, existed=existed).id
             rows = self._argument_rows(conn, fid, at_revision)
             name_of = {row.arg_key: row.name for row in rows}
             relations = self._relation_records(conn, fid, at_revision, name_of)
@@ -1113,8 +1208,8 @@ class KnowledgeBase:
         """The framework as the reasoning layer's value: a BAF when it has supports
         or argument weights, otherwise an AF.  Read in one consistent transaction."""
         with self._read() as conn:
-            self._require_revision(conn, at_revision)
-            return self._snapshot(conn, self._framework(conn, framework).id, at_revision)
+            fid = self._framework_at(conn, framework, at_revision).id
+            return self._snapshot(conn, fid, at_revision)
 
     def versioned_snapshot(self, framework: str) -> tuple[int, AF | BAF]:
         """The framework's current revision and its snapshot, read in one transaction."""
@@ -1213,7 +1308,7 @@ class KnowledgeBase:
         An undo spanning several frameworks is logged once with their names joined
         by commas; it belongs to the history of each of them."""
         c = s.changes.c
-        query = select(s.changes).order_by(c.seq.desc())
+        query = _with_transaction(select(s.changes)).order_by(c.seq.desc())
         if framework is not None:
             query = query.where(
                 or_(c.framework == framework, c.framework.contains(",")),
@@ -1231,7 +1326,9 @@ class KnowledgeBase:
         """Every change-log entry with sequence number greater than ``seq``."""
         with self._read() as conn:
             rows = conn.execute(
-                select(s.changes).where(s.changes.c.seq > seq).order_by(s.changes.c.seq)
+                _with_transaction(select(s.changes))
+                .where(s.changes.c.seq > seq)
+                .order_by(s.changes.c.seq)
             ).all()
         return [_change(row) for row in rows]
 
@@ -1337,6 +1434,14 @@ def _split_opts(opts: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
     return meta, opts
 
 
+def _with_transaction(query: Any) -> Any:
+    """``query`` of change-log rows with their transaction's source and note."""
+    t = s.transactions
+    return query.add_columns(t.c.source.label("tx_source"), t.c.note.label("tx_note")).join(
+        t, t.c.txid == s.changes.c.txid
+    )
+
+
 def _change(row: Any) -> Change:
     return Change(
         seq=row.seq,
@@ -1347,6 +1452,8 @@ def _change(row: Any) -> Change:
         after=None if row.after is None else json.loads(row.after),
         actor=row.actor,
         time=row.time,
+        source=row.tx_source,
+        note=row.tx_note,
     )
 
 
@@ -1356,5 +1463,6 @@ __all__ = [
     "KnowledgeBase",
     "Transaction",
     "TransactionInfo",
+    "check_framework_name",
     "default_actor",
 ]

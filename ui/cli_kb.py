@@ -16,7 +16,7 @@ from rich.text import Text
 
 from kb import formats
 from kb.errors import KBError
-from kb.store import KnowledgeBase
+from kb.store import KnowledgeBase, check_framework_name
 from perception.io_checks import CloudFormatError
 from perception.model_files import ModelFormatError
 from reasoning.framework import FrameworkError
@@ -126,22 +126,37 @@ def import_(
         typer.Option(
             "--format",
             "-f",
-            help=f"{', '.join(n for n, f in formats.FORMATS.items() if f.can_read)} "
-            "(default: from the extension).",
+            help=f"{', '.join(formats.format_names('read'))} (default: from the extension).",
         ),
     ] = None,
     actor: Actor = None,
     note: Note = None,
 ) -> None:
-    """Import a framework file in one transaction (all or nothing)."""
-    with user_errors(), open_kb(kb, create=True) as store:
+    """Import a framework file in one transaction (all or nothing).
+
+    The file is read and checked before the KB is opened: a failed import makes no KB."""
+    with user_errors():
+        if framework is not None:
+            check_framework_name(framework)
         doc = formats.read_document(file, fmt)
-        name = framework or (doc.name if doc.name != "default" else file.stem)
-        txid = store.import_document(doc, name, actor=actor, note=note or f"import {file}")
+        name = framework if framework is not None else _file_framework(doc, file)
+        with open_kb(kb, create=True) as store:
+            txid = store.import_document(doc, name, actor=actor, note=_import_note(file, note))
         out.print(
             f"imported {len(doc.arguments)} arguments and {len(doc.relations)} relations "
             f"into {name} (revision {txid})"
         )
+
+
+def _file_framework(doc: formats.Document, file: Path) -> str:
+    """The framework an imported file goes to without ``-F``: the name it carries,
+    else the file's stem."""
+    return doc.name if doc.name != "default" else file.stem
+
+
+def _import_note(file: Path, note: str | None) -> str:
+    """The note of an import: the file, and the user's ``--note`` after it."""
+    return f"import {file}" if note is None else f"import {file}: {note}"
 
 
 @app.command("export")
@@ -149,21 +164,40 @@ def export(
     kb: KbUrl = None,
     framework: FrameworkName = DEFAULT_FRAMEWORK,
     fmt: Annotated[
-        str, typer.Option("--format", "-f", help=f"{', '.join(formats.FORMATS)}.")
-    ] = "json",
+        str | None,
+        typer.Option(
+            "--format",
+            "-f",
+            help=f"{', '.join(formats.format_names('write'))} "
+            "(default: from -o's extension, json on stdout).",
+        ),
+    ] = None,
     output: Annotated[
         Path | None, typer.Option("--output", "-o", help="File (else stdout).")
     ] = None,
     revision: Annotated[int | None, typer.Option(help="Export the state at this revision.")] = None,
 ) -> None:
     """Write a framework in any supported format."""
-    with user_errors(), open_kb(kb) as store:
-        text = formats.write(store.export_document(framework, revision), fmt)
+    with user_errors():
+        fmt = _export_format(fmt, output)
+        with open_kb(kb) as store:
+            text = formats.write(store.export_document(framework, revision), fmt)
         if output is None:
             typer.echo(text, nl=not text.endswith("\n"))
         else:
             output.write_text(text, encoding="utf-8")
             err.print(f"wrote {output}")
+
+
+def _export_format(fmt: str | None, output: Path | None) -> str:
+    """The format to export in: ``fmt`` when given, else the one ``output``'s
+    extension names (as ``kb import`` reads it; an unknown one is refused, naming
+    the formats), else JSON."""
+    if fmt is not None:
+        return fmt
+    if output is None:
+        return "json"
+    return formats.detect_format(output, "write")
 
 
 @add_app.command("argument")
@@ -382,14 +416,15 @@ def history(
         if as_json:
             typer.echo(json.dumps([asdict(e) for e in entries], indent=2))
             return
-        table = Table("seq", "tx", "time (UTC)", "actor", title="history")
+        table = Table("seq", "tx", "time (UTC)", "actor", "source", title="history")
         table.add_column("op", overflow="fold")  # an identifier: folded, not cut
         table.add_column("framework")
         table.add_column("detail")
+        table.add_column("note", overflow="fold")
         for e in entries:
             detail = e.after if e.after is not None else e.before
-            table.add_row(str(e.seq), str(e.txid), shown_time(e.time), e.actor, e.op,
-                          e.framework or "", _brief(detail))  # fmt: skip
+            table.add_row(str(e.seq), str(e.txid), shown_time(e.time), e.actor, e.source or "",
+                          e.op, e.framework or "", _brief(detail), e.note or "")  # fmt: skip
         out.print(table)
 
 

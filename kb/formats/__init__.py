@@ -73,15 +73,25 @@ def _format(fmt: str, source: str, need: str) -> Format:
     return info
 
 
-def detect_format(path: str | Path) -> str:
-    """The format named by the file's extension (the longest matching one wins)."""
+def format_names(need: str | None = None) -> list[str]:
+    """The registered formats' names; with ``need`` (``"read"`` or ``"write"``) only
+    those that can do it."""
+    return [n for n, f in FORMATS.items() if need is None or getattr(f, f"can_{need}")]
+
+
+def detect_format(path: str | Path, need: str | None = None) -> str:
+    """The format named by the file's extension (the longest matching one wins).
+
+    When none matches, the :class:`FormatError` names the formats to choose from:
+    those that can ``need`` (``"read"`` or ``"write"``), every one when None."""
     name = Path(path).name.lower()
     matches = [
         (len(ext), f.name) for f in FORMATS.values() for ext in f.extensions if name.endswith(ext)
     ]
     if not matches:
         raise FormatError(
-            f"cannot tell the format from the file name; choose one of {', '.join(FORMATS)}",
+            "cannot tell the format from the file name; "
+            f"choose one of {', '.join(format_names(need))}",
             str(path),
         )
     return max(matches)[1]
@@ -101,9 +111,26 @@ def write(doc: Document, fmt: str) -> str:
 
 
 def _read(path: str | Path, fmt: str | None) -> tuple[str, str]:
-    fmt = fmt or detect_format(path)
+    fmt = fmt or detect_format(path, "read")
     _format(fmt, str(path), "read")
-    return fmt, decode(Path(path).read_bytes(), str(path))
+    return fmt, decode(read_bytes(path), str(path))
+
+
+def read_bytes(path: str | Path) -> bytes:
+    """The content of the file ``path``; one that cannot be read raises an
+    ``OSError`` of the same kind whose text is one line, ``path: reason`` (``no
+    such file``, ``is a directory``, ``permission denied`` …)."""
+    try:
+        return Path(path).read_bytes()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise IsADirectoryError(f"{path}: is a directory") from None
+    except PermissionError:
+        raise PermissionError(f"{path}: permission denied") from None
+    except OSError as exc:
+        reason = (exc.strerror or type(exc).__name__).lower()
+        raise OSError(f"{path}: {reason}") from None
 
 
 def read_document(path: str | Path, fmt: str | None = None, name: str = "default") -> Document:
@@ -134,8 +161,10 @@ __all__ = [
     "FormatError",
     "RelationRecord",
     "detect_format",
+    "format_names",
     "parse",
     "read_document",
+    "read_bytes",
     "read_framework",
     "write",
 ]

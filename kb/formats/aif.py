@@ -15,8 +15,10 @@ between I-nodes is an attack, ``I(a) → CA → I(b)``; an RA-node (inference) i
 a support from each premise to each conclusion.  Nodes of other types (L, YA,
 TA, MA, PA — the dialogue layer) and edges not of the form I → CA/RA → I
 (for example undercuts, which target an S-node) are skipped: a framework has
-no edges onto relations.  ``nodes`` is required; duplicate node ids and edges
-to unknown nodes are errors; an empty file is an error.  Weights, structure
+no edges onto relations.  ``nodes`` is required; duplicate node ids, edges
+to unknown nodes, and a CA/RA-node that an I-node enters but no edge leaves
+(or that leads to an I-node but no edge enters) are errors; an empty file is
+an error.  Weights, structure
 and provenance are not written.  The writer names S-nodes with a prefix
 (``s``, ``s_`` …) that no argument name starts with.
 """
@@ -24,11 +26,12 @@ and provenance are not written.  The writer names S-nodes with a prefix
 from __future__ import annotations
 
 from kb.formats import _json
-from kb.formats._common import check_writable, name_problem
+from kb.formats._common import DocumentBuilder, check_writable, name_problem
 from kb.formats.document import ArgumentRecord, Document, RelationRecord
 
 RELATION_NODES = {"CA": "attack", "RA": "support"}
 RELATION_TEXT = {"CA": "Default Conflict", "RA": "Default Inference"}
+NODE_WORDS = {"CA": "conflict", "RA": "inference"}
 
 
 def _node_id_problem(value: object) -> str | None:
@@ -56,6 +59,7 @@ def parse(text: str, source: str = "<string>", name: str = "default") -> Documen
             b.argument(ArgumentRecord(node_id, label=None if label == node_id else label), path)
     into: dict[str, list[str]] = {}
     out_of: dict[str, list[str]] = {}
+    first_edge: dict[tuple[str, str], _json.JsonPath] = {}  # (node, "in"/"out") -> its first
     for i, edge in enumerate(_json.array(b, root, (), "edges")):
         path = ("edges", i)
         edge = _json.expect_object(b, edge, path, "an edge")
@@ -67,16 +71,48 @@ def parse(text: str, source: str = "<string>", name: str = "default") -> Documen
             if end not in types:
                 raise b.fail(f"edge names unknown node {end!r}", path)
         src, dst = ends
+        first_edge.setdefault((src, "out"), path)
+        first_edge.setdefault((dst, "in"), path)
         if types[src] == "I" and types[dst] in RELATION_NODES:
             into.setdefault(dst, []).append(src)
         elif types[src] in RELATION_NODES and types[dst] == "I":
             out_of.setdefault(src, []).append(dst)
+    _check_relation_ends(b, types, (into, out_of), first_edge)
     for node_id, kind in types.items():
         if kind in RELATION_NODES:
             for premise in into.get(node_id, []):
                 for conclusion in out_of.get(node_id, []):
                     b.relation(RelationRecord(RELATION_NODES[kind], premise, conclusion), ())
     return b.build()
+
+
+def _check_relation_ends(
+    b: DocumentBuilder,
+    types: dict[str, str],
+    ends: tuple[dict[str, list[str]], dict[str, list[str]]],
+    first_edge: dict[tuple[str, str], _json.JsonPath],
+) -> None:
+    """Refuse a CA- or RA-node that an I-node's edge enters but no edge leaves (the
+    relation has no target), or that has an edge to an I-node but none into it (no
+    source), at the line of that edge: dropping it would lose the relation."""
+    into, out_of = ends
+    for node_id, kind in types.items():
+        if kind not in RELATION_NODES:
+            continue
+        what = f"{NODE_WORDS[kind]} node {node_id!r} ({kind})"
+        relation = RELATION_NODES[kind]
+        if node_id in into and (node_id, "out") not in first_edge:
+            raise b.fail(
+                f"{what} has no outgoing edge: the {relation} from {into[node_id][0]!r} "
+                "has no target",
+                first_edge[node_id, "in"],
+            )
+        if node_id in out_of and (node_id, "in") not in first_edge:
+            raise b.fail(
+                f"{what} has no incoming edge: the {relation} on {out_of[node_id][0]!r} "
+                "has no source",
+                first_edge[node_id, "out"],
+            )
 
 
 def write(doc: Document) -> str:

@@ -29,6 +29,7 @@ from kb.formats._common import (
     kind_problem,
     name_problem,
     source_problem,
+    text_problem,
     weight_problem,
 )
 from kb.formats.document import ArgumentRecord, Document, RelationRecord
@@ -41,6 +42,16 @@ def _premises_problem(value: object) -> str | None:
     if not isinstance(value, list) or not all(isinstance(p, str) for p in value):
         return f"premises must be a list of strings, not {value!r}"
     return None
+
+
+def _framework_name_problem(value: object) -> str | None:
+    """Why ``value`` is not a framework name (a non-empty, storable string), or None
+    (one of white space only is the KB's to refuse: the format keeps any other name)."""
+    if not isinstance(value, str):
+        return f"framework name must be a string, not {type(value).__name__}"
+    if not value:
+        return "empty framework name"
+    return text_problem(value, "framework name")
 
 
 def _argument(b: DocumentBuilder, obj: Any, path: _json.JsonPath) -> ArgumentRecord:
@@ -85,7 +96,7 @@ def parse(text: str, source: str = "<string>", name: str = "default") -> Documen
     version = root.get("version")
     if version != VERSION or isinstance(version, bool):
         raise b.fail(f"unsupported seewhy JSON version {version!r} (this reader: {VERSION})", ())
-    b.name = _json.field(b, root, (), "name", name_problem) or name
+    b.name = _json.field(b, root, (), "name", _framework_name_problem) or name
     for i, obj in enumerate(_json.array(b, root, (), "arguments")):
         b.argument(_argument(b, obj, ("arguments", i)), ("arguments", i))
     for i, obj in enumerate(_json.array(b, root, (), "relations")):

@@ -11,7 +11,8 @@
 Node lines ``<id> [label]`` come first, then a line holding only ``#``, then
 edge lines ``<source> <target> [label]``.  The id is the argument's name (a
 word without white space); the rest of a node line, stripped, is its label.
-An edge labelled exactly ``support`` is a support, any other edge an attack.
+An edge labelled ``support`` is a support; one labelled ``attack``, or not at
+all, an attack; any other label is an error.
 Blank lines are skipped.  A file without ``#`` has nodes only; an empty file
 is a valid framework with no arguments.  Duplicate node ids are an error,
 duplicate edges collapse, self-attacks are kept.  The writer rejects names
@@ -25,6 +26,8 @@ from kb.formats._common import DocumentBuilder, FormatError, check_writable
 from kb.formats.document import ArgumentRecord, Document, RelationRecord
 
 SEPARATOR = "#"
+EDGE_LABELS = {"": "attack", "attack": "attack", "support": "support"}
+"""Edge label -> relation kind (no label: an attack)."""
 
 
 def parse(text: str, source: str = "<string>", name: str = "default") -> Document:
@@ -47,9 +50,22 @@ def parse(text: str, source: str = "<string>", name: str = "default") -> Documen
                 lineno,
             )
         else:
-            support = len(fields) == 3 and fields[2].strip() == "support"
-            b.relation(RelationRecord("support" if support else "attack", *fields[:2]), lineno)
+            kind = _edge_kind(fields[2].strip() if len(fields) == 3 else "")
+            if kind is None:
+                raise FormatError(
+                    f"unknown edge label {fields[2].strip()[:40]!r} "
+                    f"(an edge is labelled {', '.join(repr(k) for k in EDGE_LABELS if k)}, "
+                    "or not at all for an attack)",
+                    source,
+                    lineno,
+                )
+            b.relation(RelationRecord(kind, *fields[:2]), lineno)
     return b.build()
+
+
+def _edge_kind(label: str) -> str | None:
+    """The relation kind of an edge label (None for a label that names none)."""
+    return EDGE_LABELS.get(label)
 
 
 def _one_line(label: str) -> str:

@@ -85,6 +85,23 @@ def test_unusable_names_are_refused(kb, name):
         kb.import_document(Document("g", [ArgumentRecord(name)]))
 
 
+@pytest.mark.parametrize("name", ["", "   "])
+def test_an_import_into_an_unusable_framework_name_is_refused(kb, name):
+    with pytest.raises(IntegrityError, match="framework name must be a non-empty string"):
+        kb.import_document(Document("g", [ArgumentRecord("a")]), name)
+    assert kb.frameworks() == []
+
+
+@pytest.mark.parametrize("existing", [False, True])
+def test_a_file_that_is_not_an_sqlite_database_is_refused_in_one_line(tmp_path, existing):
+    path = tmp_path / "notadb.db"
+    path.write_text("hello\n")
+    with pytest.raises(UnavailableError) as caught:
+        KnowledgeBase(f"sqlite:///{path}", existing=existing)
+    assert str(caught.value) == f"sqlite:///{path}: not an SQLite database (file is not a database)"
+    assert path.read_text() == "hello\n" and sorted(tmp_path.iterdir()) == [path]
+
+
 @pytest.mark.parametrize(
     ("url", "shown", "reason"),
     [

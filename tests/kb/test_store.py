@@ -293,3 +293,76 @@ def test_a_transaction_undone_already_is_not_undone_again(kb, content):
     assert kb.undone() == {back: redo} == kb.undone(kb.transactions())
     kb.undo(retracted)  # … after which it can be undone again
     assert len(kb.facts("o")) == 1
+
+
+def test_an_undo_that_would_change_nothing_is_refused_and_blocks_no_later_undo(kb, content):
+    small(kb)
+    kb.add_argument("f", "p")
+    attack = kb.add_attack("f", "p", "c")
+    gone = kb.retract_argument("f", "p")  # retracts the attack with p
+    before = content()
+    with pytest.raises(IntegrityError, match=rf"nothing of transaction {attack} is left.*by "
+                       rf"transaction {gone}\b"):  # fmt: skip
+        kb.undo(attack)
+    assert content() == before  # no undo recorded
+    kb.undo(gone)  # p and its attack are back …
+    assert ("p", "c") in kb.snapshot("f").attacks
+    kb.undo(attack)  # … and the attack can be undone, once
+    assert ("p", "c") not in kb.snapshot("f").attacks and "p" in kb.snapshot("f").names
+
+
+def test_an_undo_of_a_change_without_rows_still_works(kb):
+    created = kb.create_framework("empty")
+    assert kb.undo(created) > created  # nothing but the framework: not "taken away"
+
+
+@pytest.mark.parametrize("weight", [float("inf"), float("-inf"), float("nan")])
+def test_non_finite_weights_are_refused_and_nothing_is_written(kb, content, weight):
+    small(kb)
+    before = content()
+    with pytest.raises(IntegrityError, match="weight must be finite"):
+        kb.add_argument("f", "w", weight=weight)
+    for kind in ("attack", "support"):
+        with pytest.raises(IntegrityError, match="weight must be finite"):
+            kb.add_relation("f", kind, "a", "c", weight=weight)
+    with pytest.raises(IntegrityError, match="'x': weight must be finite"):
+        kb.import_document(Document("g", [ArgumentRecord("x", weight=weight)]))
+    doc = Document("g", [ArgumentRecord("x")], [RelationRecord("support", "x", "x", weight)])
+    with pytest.raises(IntegrityError, match="support 'x' -> 'x': weight must be finite"):
+        kb.import_document(doc)
+    with pytest.raises(IntegrityError, match="weight must be finite"):
+        kb.import_framework(BAF(["x"], argument_weights={"x": weight}), "g")
+    assert content() == before
+
+
+def test_history_entries_carry_their_transaction_source_and_note(kb):
+    kb.add_argument("f", "a", note="why a")
+    kb.add_fact("o", "like", "mug", note="seen")
+    entries = kb.history()
+    assert [(e.op, e.source, e.note) for e in entries] == [
+        ("create_framework", "expert", "why a"),
+        ("add_argument", "expert", "why a"),
+        ("add_fact", "perception", "seen"),
+    ]
+    assert kb.changes_since(0) == entries
+
+
+def test_an_expected_revision_ahead_or_negative_is_refused_as_such(kb):
+    small(kb)
+    now = kb.revision("f")
+    with pytest.raises(StaleRevisionError, match=rf"revision 99 is ahead of framework 'f' "
+                       rf"\(at revision {now}\)"):  # fmt: skip
+        kb.add_argument("f", "z", expected_revision=99)
+    with pytest.raises(IntegrityError, match="expected revision must be a number 0 or more"):
+        kb.add_argument("f", "z", expected_revision=-1)
+    assert kb.revision("f") == now
+
+
+def test_export_before_the_framework_existed_is_refused(kb):
+    small(kb)
+    created = kb.add_argument("g", "x")
+    with pytest.raises(NotFoundError, match=f"'g' did not exist at revision 1 .* at revision "
+                       f"{created}"):  # fmt: skip
+        kb.export_document("g", 1)
+    assert [a.name for a in kb.export_document("g", created).arguments] == ["x"]
+    assert kb.snapshot("g", at_revision=1) == AF("", [])  # time travel reads it as empty

@@ -13,6 +13,7 @@ from typer.testing import CliRunner
 
 from kb import formats
 from kb.store import KnowledgeBase
+from reasoning.framework import AF
 from ui.cli import app
 from ui.cli_kb import _brief
 
@@ -263,3 +264,120 @@ def test_a_kb_command_imports_neither_the_perception_stack_nor_the_learners(kb_u
     heavy = {"numba", "open3d", "perception.features", "learners.aabl", "ui.cli_perceive"}
     heavy |= {"reasoning.api", "clingo", "scipy.sparse"}
     assert heavy.isdisjoint(loaded), heavy & set(loaded)
+
+
+def _one_line_error(result) -> str:
+    """The error a refused command printed, checked to be one line with exit code 2."""
+    assert result.exit_code == 2, result.output
+    assert "Traceback" not in result.output and len(result.stderr.strip().splitlines()) == 1
+    return result.stderr.strip()
+
+
+@pytest.mark.parametrize("command", ["list", "init"])
+def test_a_file_that_is_not_an_sqlite_database_is_one_line(tmp_path, command):
+    path = tmp_path / "notadb.db"
+    path.write_text("hello\n")
+    message = _one_line_error(kb_cmd(f"sqlite:///{path}", command))
+    assert message == f"error: sqlite:///{path}: not an SQLite database (file is not a database)"
+
+
+def test_undo_of_a_change_already_taken_away_is_refused_and_a_later_undo_works(kb_url):
+    for args in (("argument", "p"), ("argument", "q"), ("attack", "p", "q")):
+        kb_cmd(kb_url, "add", *args, "-F", "h")
+    assert kb_cmd(kb_url, "retract", "argument", "p", "-F", "h").exit_code == 0  # tx 4
+    before = KnowledgeBase(kb_url).transactions()
+    message = _one_line_error(kb_cmd(kb_url, "undo", "3"))
+    assert "nothing of transaction 3 is left to undo" in message and "transaction 4" in message
+    assert KnowledgeBase(kb_url).transactions() == before
+    assert kb_cmd(kb_url, "undo", "4").exit_code == 0
+    assert kb_cmd(kb_url, "undo", "3").exit_code == 0
+    assert KnowledgeBase(kb_url).snapshot("h") == AF("qp", [])
+
+
+@pytest.mark.parametrize("weight", ["inf", "-inf", "nan"])
+def test_non_finite_weights_are_refused(kb_url, weight):
+    kb_cmd(kb_url, "add", "argument", "a", "-F", "w")
+    before = KnowledgeBase(kb_url).transactions()
+    for args in (("argument", "b"), ("attack", "a", "a"), ("support", "a", "a")):
+        result = kb_cmd(kb_url, "add", *args, "-F", "w", "--weight", weight)
+        assert "weight must be finite" in _one_line_error(result)
+    assert KnowledgeBase(kb_url).transactions() == before
+
+
+def test_history_shows_each_change_source_and_note(kb_url, tmp_path):
+    src = tmp_path / "fig21.apx"
+    src.write_text(FIG21)
+    assert kb_cmd(kb_url, "import", str(src), "-F", "f", "--note", "thesis").exit_code == 0
+    kb_cmd(kb_url, "add", "argument", "x", "-F", "f", "--note", "a doubt")
+    history = json.loads(kb_cmd(kb_url, "history", "-F", "f", "--json").stdout)
+    assert [(h["op"], h["source"], h["note"]) for h in history][-2:] == [
+        ("import", "import", f"import {src}: thesis"),
+        ("add_argument", "expert", "a doubt"),
+    ]
+    table = runner.invoke(app, ["kb", "history", "--kb", kb_url], env={"COLUMNS": "250"})
+    assert "source" in table.stdout and "note" in table.stdout
+    assert "a doubt" in table.stdout and "expert" in table.stdout
+
+
+def test_export_takes_the_format_from_the_output_suffix(kb_url, tmp_path):
+    src = tmp_path / "fig21.apx"
+    src.write_text(FIG21)
+    kb_cmd(kb_url, "import", str(src), "-F", "f")
+    for name in ("out.graphml", "out.tgf", "out.aif.json"):
+        assert kb_cmd(kb_url, "export", "-F", "f", "-o", str(tmp_path / name)).exit_code == 0
+        assert formats.read_framework(tmp_path / name) == formats.read_framework(src)
+    assert (tmp_path / "out.graphml").read_text().startswith("<?xml")
+    unknown = tmp_path / "out.txt"
+    message = _one_line_error(kb_cmd(kb_url, "export", "-F", "f", "-o", str(unknown)))
+    assert "cannot tell the format" in message and "graphml, dot" in message
+    assert not unknown.exists()
+    assert kb_cmd(kb_url, "export", "-F", "f", "-o", str(unknown), "-f", "apx").exit_code == 0
+    assert formats.read_framework(unknown, "apx") == formats.read_framework(src)
+    assert json.loads(kb_cmd(kb_url, "export", "-F", "f").stdout)["format"] == "seewhy"
+
+
+def test_import_errors_name_the_file_and_create_no_kb(tmp_path):
+    url = f"sqlite:///{tmp_path / 'typo.db'}"
+    folder = tmp_path / "adir.apx"
+    folder.mkdir()
+    bad = tmp_path / "bad.apx"
+    bad.write_text("arg(a).\natt(a,b).\n")
+    guess = tmp_path / "x.foo"
+    guess.write_text("a\n")
+    expected = {
+        tmp_path / "x.apx": f"{tmp_path / 'x.apx'}: no such file",
+        folder: f"{folder}: is a directory",
+        bad: f"{bad}:2: attack names unknown argument 'b'",
+        guess: "choose one of i23, apx, tgf, json, aif, graphml",
+    }
+    for path, fragment in expected.items():
+        message = _one_line_error(kb_cmd(url, "import", str(path)))
+        assert fragment in message and "Errno" not in message
+        assert message.endswith(fragment) or path == bad
+    assert not (tmp_path / "typo.db").exists()
+
+
+def test_import_into_an_empty_framework_name_is_refused(kb_url, tmp_path):
+    src = tmp_path / "fig21.apx"
+    src.write_text(FIG21)
+    message = _one_line_error(kb_cmd(kb_url, "import", str(src), "-F", ""))
+    assert message == "error: framework name must be a non-empty string"
+    assert not Path(kb_url.removeprefix("sqlite:///")).exists()
+
+
+def test_export_at_a_revision_before_the_framework_existed_is_refused(kb_url):
+    kb_cmd(kb_url, "add", "argument", "a", "-F", "f")
+    kb_cmd(kb_url, "add", "argument", "x", "-F", "g")  # revision 2
+    message = _one_line_error(kb_cmd(kb_url, "export", "-F", "g", "--revision", "1"))
+    assert (
+        message == "error: framework 'g' did not exist at revision 1 (it was created at revision 2)"
+    )
+    assert "arg(x)." in kb_cmd(kb_url, "export", "-F", "g", "--revision", "2", "-f", "apx").stdout
+
+
+def test_an_expected_revision_ahead_of_the_framework_says_so(kb_url):
+    kb_cmd(kb_url, "add", "argument", "a", "-F", "f")
+    args = ("add", "argument", "b", "-F", "f", "--expected-revision")
+    message = _one_line_error(kb_cmd(kb_url, *args, "99"))
+    assert message == "error: revision 99 is ahead of framework 'f' (at revision 1)"
+    assert "0 or more" in _one_line_error(kb_cmd(kb_url, *args, "-1"))
