@@ -52,6 +52,19 @@ METHODS: dict[str, Callable[[int], Any]] = {
     "abl_eps": lambda seed: RewardABL(seed=seed),
     **PEERS,
 }
+METHOD_ALIASES = {"abl-eps": "abl_eps"}
+"""Other spellings of :data:`METHODS` keys (``learner train`` calls it ``abl-eps``)."""
+
+
+def method_name(name: str) -> str:
+    """The :data:`METHODS` key of a method as the user spells it (``abl-eps``: ``abl_eps``)."""
+    return METHOD_ALIASES.get(name, name)
+
+
+def known_methods() -> str:
+    """The method names for help and errors, other spellings in parentheses."""
+    other = {key: alias for alias, key in METHOD_ALIASES.items()}
+    return ", ".join(f"{m} (or {other[m]})" if m in other else m for m in METHODS)
 
 
 @dataclass(frozen=True)
@@ -236,7 +249,7 @@ def check_methods(methods: list[str]) -> None:
     """Refuse a method name that is not one of :data:`METHODS`."""
     unknown = [m for m in methods if m not in METHODS]
     if unknown:
-        raise ValueError(f"unknown methods {unknown}; known: {', '.join(METHODS)}")
+        raise ValueError(f"unknown methods {unknown}; known: {known_methods()}")
 
 
 def evaluate(

@@ -106,7 +106,7 @@ def _abl(learner: ABL, x: Instance) -> PredictionExplanation:
                 support[(learner.vocab.label(s), b)] = w
     scores = support_scores(learner.behaviours, {c for c, _ in support}, support)
     return PredictionExplanation(
-        "ABL", dict(x), guess.choice, guess.source, fired, defeated, outweighed, scores
+        learner.kind, dict(x), guess.choice, guess.source, fired, defeated, outweighed, scores
     )
 
 
@@ -128,7 +128,7 @@ def _aabl(learner: AABL, x: Instance) -> PredictionExplanation:
     for b in guess.first:
         scores[b] = scores.get(b, 0) + 1
     return PredictionExplanation(
-        "AABL", dict(x), guess.choice, guess.source, fired, defeated, [], scores
+        learner.kind, dict(x), guess.choice, guess.source, fired, defeated, [], scores
     )
 
 

@@ -46,7 +46,9 @@ Certificates (``R`` is the attack relation, ``W`` the witness set)
     the grounded extension: the list of all extensions, each containing ``a``.
     Each is checked to be an admissible (PR) / stable (ST) set; that the list is
     complete is the one claim :func:`verify` checks by re-enumerating with
-    :func:`reasoning.api.extensions` rather than from the certificate.
+    :func:`reasoning.api.extensions` rather than from the certificate.  Under ST
+    the list may be empty: with no stable extension at all, every argument is
+    skeptically accepted vacuously, and the text says so.
 """
 
 from __future__ import annotations
@@ -64,6 +66,7 @@ Node = dict[str, Any]
 
 EXPLAINED = frozenset({"GR", "CO", "PR", "ST"})
 MODES = frozenset({"credulous", "skeptical"})
+SEMANTICS_NAMES = {"GR": "grounded", "CO": "complete", "PR": "preferred", "ST": "stable"}
 
 
 class ExplanationError(ValueError):
@@ -143,9 +146,23 @@ class Explanation:
         for x, node in sorted(self.maximality.items()):
             lines.append(f"  adding {x} cannot be admissible:")
             _text_refutation(node, 2, lines)
+        if self.kind == "all-extensions":
+            lines.append(self._all_extensions_text())
         for e in self.extensions:
             lines.append(f"  extension {{{', '.join(sorted(e))}}}")
         return "\n".join(lines)
+
+    def _all_extensions_text(self) -> str:
+        """What an ``all-extensions`` certificate says: ``a`` is in each extension
+        listed, or, with none, that skeptical acceptance holds vacuously."""
+        name = SEMANTICS_NAMES.get(self.semantics, self.semantics)
+        n = len(self.extensions)
+        if n == 0:
+            return (
+                f"  there is no {name} extension, so {self.argument} is accepted skeptically "
+                "vacuously (it is in every one of none)"
+            )
+        return f"  {self.argument} is in each of the {n} {name} extension{'s' * (n > 1)}:"
 
 
 def _text_tree(node: dict[str, Any], depth: int, lines: list[str]) -> None:

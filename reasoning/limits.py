@@ -16,11 +16,17 @@ Usage::
     if isinstance(result, LimitExceeded):
         print("UNKNOWN", result)
 
+Both limits must be positive, finite numbers no larger than :data:`MAX_TIMEOUT_S`
+(about 23 days, what the wait for the child can express) and :data:`MAX_MEMORY_MB`
+(10^12 MB): :func:`check_limits` raises ``ValueError`` otherwise (``inf`` is refused,
+not read as "no limit": leave the limit out for that).
+
 POSIX only (``fork``).  Exceptions raised by the call are re-raised in the caller.
 """
 
 from __future__ import annotations
 
+import math
 import multiprocessing as mp
 import resource
 from collections.abc import Callable
@@ -29,6 +35,10 @@ from typing import Any, Literal, TypeVar
 
 T = TypeVar("T")
 MB = 1 << 20
+MAX_TIMEOUT_S = 2_000_000.0
+"""The longest timeout (s): the wait for the child takes milliseconds as a C ``int``."""
+MAX_MEMORY_MB = 1e12
+"""The largest memory guard (MB): ``RLIMIT_AS`` is a 64-bit byte count."""
 
 
 @dataclass(frozen=True)
@@ -53,11 +63,35 @@ def _address_space() -> int:
     raise OSError("no VmSize in /proc/self/status")
 
 
+def check_limits(timeout: float | None, memory_mb: float | None) -> None:
+    """Raise ``ValueError`` naming the option unless each given limit is positive, finite
+    and at most :data:`MAX_TIMEOUT_S` / :data:`MAX_MEMORY_MB`."""
+    for option, bound, most in (
+        ("--timeout", timeout, MAX_TIMEOUT_S),
+        ("--memory-mb", memory_mb, MAX_MEMORY_MB),
+    ):
+        if bound is None:
+            continue
+        if not (bound > 0 and math.isfinite(bound)):
+            raise ValueError(f"{option} must be a positive number, not {bound:g}")
+        if bound > most:
+            raise ValueError(f"{option} must be at most {most:g}, not {bound:g}")
+
+
+def _limit_memory(memory_mb: float) -> None:
+    """Cap this process's address space at what it maps now plus ``memory_mb``
+    (never above the hard limit)."""
+    soft = _address_space() + int(memory_mb * MB)
+    hard = resource.getrlimit(resource.RLIMIT_AS)[1]
+    if hard != resource.RLIM_INFINITY:
+        soft = min(soft, hard)
+    resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+
+
 def _child(conn: Any, fn: Callable[..., Any], args: tuple, memory_mb: float | None) -> None:
-    if memory_mb is not None:
-        limit = _address_space() + int(memory_mb * MB)
-        resource.setrlimit(resource.RLIMIT_AS, (limit, resource.getrlimit(resource.RLIMIT_AS)[1]))
     try:
+        if memory_mb is not None:
+            _limit_memory(memory_mb)
         conn.send(("ok", fn(*args)))
     except MemoryError:
         conn.send(("memory", None))
@@ -77,8 +111,10 @@ def run_limited(
 
     With neither limit the call runs in this process.  A child that dies
     without an answer while under a memory guard (a native library aborting on
-    a failed allocation) counts as exceeding the memory limit.
+    a failed allocation) counts as exceeding the memory limit.  Limits that
+    :func:`check_limits` refuses raise ``ValueError`` before anything runs.
     """
+    check_limits(timeout, memory_mb)
     if timeout is None and memory_mb is None:
         return fn(*args)
     ctx = mp.get_context("fork")

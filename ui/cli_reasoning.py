@@ -23,7 +23,7 @@ from kb.formats import read_framework
 from reasoning import AF
 from reasoning.explanation import MODES, ExplanationError, explain
 from ui.cli_kb import DEFAULT_FRAMEWORK, require_directory
-from ui.iccma import ENGINES, BadInput, EngineOption, bad_input, check_choice, solve
+from ui.iccma import ENGINES, BadInput, EngineOption, bad_input, check_choice, solve, writing
 from ui.regress import Report, SuiteError, run_suite
 
 out = Console(markup=False)  # names and paths are shown as given, never as markup
@@ -50,7 +50,8 @@ def why(
         typer.Option("--kb", envvar="SEEWHY_KB", help="KB URL (default sqlite:///seewhy.db)."),
     ] = None,
     revision: Annotated[
-        int | None, typer.Option("--revision", help="KB revision (default: the latest).")
+        int | None,
+        typer.Option("--revision", help="KB revision, with -F (default: the latest)."),
     ] = None,
     engine: EngineOption = "native",
     as_json: Annotated[bool, typer.Option("--json", help="Print the explanation as JSON.")] = False,
@@ -117,6 +118,8 @@ def _framework(
     if file is not None and name is not None:
         raise BadInput("give either -f FILE or --framework NAME (with --kb URL), not both")
     if file is not None:
+        if revision is not None:
+            raise BadInput("--revision goes with a KB framework (-F NAME); a file has none")
         return read_framework(file, fmt)
     from kb.store import KnowledgeBase
 
@@ -144,8 +147,9 @@ def regress(
     ] = None,
 ) -> None:
     """Check a regression suite; exit 1 if any fact fails, 2 if the suite is malformed."""
-    require_directory(json_file, "--json")
     with bad_input("seewhy regress"):
+        with writing(json_file):  # a name too long for the file system fails here
+            require_directory(json_file, "--json")
         if engine is not None:
             check_choice(engine, ENGINES, "engine")
         try:
@@ -154,7 +158,8 @@ def regress(
             raise BadInput(str(exc)) from None
     out.print(_table(report))
     if json_file is not None:
-        json_file.write_text(json.dumps(report.to_dict(), indent=2) + "\n", encoding="utf-8")
+        with bad_input("seewhy regress"), writing(json_file):
+            json_file.write_text(json.dumps(report.to_dict(), indent=2) + "\n", encoding="utf-8")
     if report.failed:
         raise typer.Exit(1)
 

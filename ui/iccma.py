@@ -4,7 +4,7 @@ ICCMA harnesses (probo2, the competition scripts) call a solver as::
 
     seewhy-iccma -p DC-PR -f file.af [-fo i23] -a 3
     seewhy-iccma --problems          # [CE-AD,CE-CF,...]
-    seewhy-iccma --formats           # [i23,apx,tgf]
+    seewhy-iccma --formats           # [i23,apx,tgf,json,aif,graphml]
     seewhy-iccma                     # name, version and authors
 
 Output, as in the ICCMA'23 rules (witness lines ``w a1 a2 …``, names in the
@@ -16,9 +16,17 @@ framework's order; a bare ``w`` is the empty set):
 - ``CE``: the number of extensions;
 - ``EE`` (ours): one ``w`` line per extension (no line when there is none).
 
+An ICCMA'23 file is read as the ICCMA'23 rules say: every ``#`` line is a
+comment (seewhy's ``#name`` comments too, :func:`kb.formats.iccma.read_framework_indexed`),
+so the arguments, the ``-a`` query and the witnesses are the indices ``1`` … ``n``.
+Files of the other readable formats (``-fo``, else the file's extension) keep
+their names.
+
 ``--timeout S`` and ``--memory-mb M`` bound the solve (run in a child process,
 :mod:`reasoning.limits`): past either limit the answer is ``UNKNOWN`` on
-stdout, the reason on stderr, and exit code 0.
+stdout, the reason on stderr, and exit code 0.  A limit must be a positive,
+finite number no larger than the system can apply (``inf`` is refused: leave
+the option out for no limit).
 
 Bad input (unknown task or semantics, ``-a`` missing for DC/DS or naming no
 argument of the framework, a file that does not parse) is one line on stderr
@@ -38,10 +46,12 @@ from typing import Annotated
 import typer
 
 from kb.errors import KBError
+from kb.formats import FORMATS as FILE_FORMATS
 from kb.formats import FormatError, detect_format, read_framework
+from kb.formats.iccma import read_framework_indexed
 from reasoning import AF, FrameworkError, acceptance, count_extensions, extensions, some_extension
 from reasoning.bipolar import BIPOLAR_SEMANTICS
-from reasoning.limits import LimitExceeded, run_limited
+from reasoning.limits import LimitExceeded, check_limits, run_limited
 from reasoning.semantics import (
     SEMANTICS,
     TASKS,
@@ -50,8 +60,8 @@ from reasoning.semantics import (
     UnknownSemanticsError,
 )
 
-FORMATS = ("i23", "apx", "tgf")
-"""Input formats of the solver interface (``-fo``)."""
+FORMATS = tuple(name for name, info in FILE_FORMATS.items() if info.can_read)
+"""Input formats of the solver interface (``-fo``): every format :mod:`kb.formats` reads."""
 
 ENGINES = ("native", "asp", "both")
 ALL_SEMANTICS = (*SEMANTICS, *sorted(BIPOLAR_SEMANTICS))
@@ -87,6 +97,16 @@ def bad_input(program: str) -> Iterator[None]:
     except CrosscheckError as exc:
         print(f"{program}: engines disagree: {exc}", file=sys.stderr)
         raise typer.Exit(1) from None
+
+
+@contextmanager
+def writing(path: Path | None) -> Iterator[None]:
+    """Report a failure to write the output file ``path`` as :class:`BadInput`
+    ``cannot write PATH: reason`` (inside :func:`bad_input`: one line, exit 2)."""
+    try:
+        yield
+    except OSError as exc:
+        raise BadInput(f"cannot write {path}: {exc.strerror or exc}") from None
 
 
 def check_choice(value: str, choices: tuple[str, ...], what: str) -> None:
@@ -145,7 +165,10 @@ def solve(
     file: Annotated[Path | None, typer.Option("-f", help="Framework file.")] = None,
     fmt: Annotated[
         str | None,
-        typer.Option("-fo", help="File format: i23, apx or tgf (default: extension, else i23)."),
+        typer.Option(
+            "-fo",
+            help=f"File format: {', '.join(FORMATS)} (default: the extension, else i23).",
+        ),
     ] = None,
     argument: Annotated[
         str | None, typer.Option("-a", help="Query argument (DC, DS); i23 arguments are 1..n.")
@@ -178,13 +201,14 @@ def solve(
         if problem is None or file is None:
             raise BadInput("both -p TASK-SEM and -f FILE are needed (see --help)")
         task, sem = parse_problem(problem)
-        for option, bound in (("--timeout", timeout), ("--memory-mb", memory_mb)):
-            if bound is not None and not bound > 0:
-                raise BadInput(f"{option} must be a positive number, not {bound:g}")
+        try:
+            check_limits(timeout, memory_mb)
+        except ValueError as exc:
+            raise BadInput(str(exc)) from None
         check_choice(engine, ENGINES, "engine")
         if fmt is not None:
             check_choice(fmt, FORMATS, "format")
-        fw = read_framework(file, fmt or _format_of(file))
+        fw = read_input(file, fmt or _format_of(file))
         lines = run_limited(
             answer, fw, task, sem, argument, engine, timeout=timeout, memory_mb=memory_mb
         )
@@ -201,6 +225,14 @@ def banner() -> str:
     except PackageNotFoundError:
         ver = "unknown"
     return f"seewhy {ver}\nthe seewhy authors"
+
+
+def read_input(file: Path, fmt: str) -> AF:
+    """The framework of a solver call: an ICCMA'23 file in indices ``1`` … ``n`` (name
+    comments are comments), any other format with its names."""
+    if fmt == "i23":
+        return read_framework_indexed(file)
+    return read_framework(file, fmt)
 
 
 def _format_of(file: Path) -> str:

@@ -42,7 +42,11 @@ spaces, commas or brackets; a set is ``[a, b]``, a list of sets ``[[a], [b, c]]`
     grounded == [a, b]                     the grounded extension is {a, b}
 
 A malformed suite raises :class:`SuiteError` with ``file:line`` where the line is
-known; a fact that does not hold is a failed :class:`Outcome`.  This module
+known: a bad key's own line (``attacks = …``) when it can be found among the
+lines of its ``[[framework]]`` table, else the line of the table's name.  An
+``extensions`` fact that lists one extension twice is malformed.  Semantics are
+case-insensitive (``under pr``).  A fact that does not hold is a failed
+:class:`Outcome`.  This module
 composes :mod:`kb` (files, snapshots) and :mod:`reasoning`; it decides nothing itself.
 """
 
@@ -73,6 +77,14 @@ Extension = frozenset[str]
 
 class SuiteError(ValueError):
     """The suite itself is wrong (syntax, schema, an unknown semantics, an unreadable source)."""
+
+
+class BadKey(ValueError):
+    """A framework table's ``key`` has a value of the wrong shape (located at its line)."""
+
+    def __init__(self, key: str, message: str) -> None:
+        super().__init__(message)
+        self.key = key
 
 
 @dataclass(frozen=True)
@@ -204,6 +216,9 @@ def parse_fact(text: str, engine: str) -> Fact:
         if isinstance(expected, frozenset):
             expected = [expected] if expected else []
         want = set(expected)
+        if len(want) < len(expected):
+            twice = next(e for i, e in enumerate(expected) if e in expected[:i])
+            raise ValueError(f"extension [{', '.join(sorted(twice))}] is listed twice")
 
         def check_extensions(fw: AF) -> tuple[bool, str]:
             got = extensions(fw, sem, engine=engine)
@@ -233,9 +248,10 @@ def parse_fact(text: str, engine: str) -> Fact:
 
 
 def _semantics(code: str) -> str:
-    if code not in ALL_SEMANTICS:
+    """The semantics ``code`` names, in any case (``pr`` is ``PR``)."""
+    if code.upper() not in ALL_SEMANTICS:
         raise ValueError(f"unknown semantics {code!r}; known: {' '.join(ALL_SEMANTICS)}")
-    return code
+    return code.upper()
 
 
 # -- loading -----------------------------------------------------------------------------
@@ -259,18 +275,37 @@ def _located(path: Path, text: str, needle: str | None, message: str) -> SuiteEr
     return SuiteError(f"{path}: {message}")
 
 
+_TABLE_HEADER = re.compile(r"\s*\[\[\s*framework\s*\]\]\s*(#.*)?")
+_ANY_HEADER = re.compile(r"\s*\[\[?[\w.\s-]+\]\]?\s*(#.*)?")  # not an array's "[" line
+
+
+def _key_line(text: str, index: int, key: str) -> int | None:
+    """The line of ``key = …`` in the ``index``-th (1-based) ``[[framework]]`` table of
+    ``text``, or ``None`` when it cannot be told for sure (the tables are not all
+    ``[[framework]]`` headers, or the key is not written plainly on a line of its own)."""
+    lines = text.splitlines()
+    headers = [i for i, line in enumerate(lines) if _TABLE_HEADER.fullmatch(line)]
+    if index > len(headers):
+        return None
+    start = headers[index - 1] + 1
+    end = next((i for i in range(start, len(lines)) if _ANY_HEADER.fullmatch(lines[i])), len(lines))
+    assignment = re.compile(rf"\s*{re.escape(key)}\s*=")
+    found = [i + 1 for i in range(start, end) if assignment.match(lines[i])]
+    return found[0] if len(found) == 1 else None
+
+
 def _pairs(value: Any, what: str) -> list[tuple[str, str]]:
     if not isinstance(value, list) or not all(
         isinstance(p, list) and len(p) == 2 and all(isinstance(x, str) for x in p) for p in value
     ):
-        raise ValueError(f"{what} must be a list of [from, to] pairs of names")
+        raise BadKey(what, f"{what} must be a list of [from, to] pairs of names")
     return [(a, b) for a, b in value]
 
 
 def _inline(table: dict[str, Any]) -> Callable[[], AF]:
     arguments = table["arguments"]
     if not isinstance(arguments, list) or not all(isinstance(a, str) for a in arguments):
-        raise ValueError("arguments must be a list of names")
+        raise BadKey("arguments", "arguments must be a list of names")
     attacks = _pairs(table.get("attacks", []), "attacks")
     if "supports" in table:
         supports = _pairs(table["supports"], "supports")
@@ -280,17 +315,20 @@ def _inline(table: dict[str, Any]) -> Callable[[], AF]:
 
 def _from_file(table: dict[str, Any], suite_dir: Path) -> Callable[[], AF]:
     file, fmt = table["file"], table.get("format")
-    if not isinstance(file, str) or not (fmt is None or isinstance(fmt, str)):
-        raise ValueError("file (and format) must be strings")
+    if not isinstance(file, str):
+        raise BadKey("file", "file (and format) must be strings")
+    if not (fmt is None or isinstance(fmt, str)):
+        raise BadKey("format", "file (and format) must be strings")
     return lambda: read_framework(suite_dir / file, fmt)
 
 
 def _from_kb(table: dict[str, Any], name: str) -> Callable[[], AF]:
     url, framework, revision = table["kb"], table.get("framework", name), table.get("revision")
-    if not isinstance(url, str) or not isinstance(framework, str):
-        raise ValueError("kb and framework must be strings")
+    for key, value in (("kb", url), ("framework", framework)):
+        if not isinstance(value, str):
+            raise BadKey(key, "kb and framework must be strings")
     if revision is not None and (not isinstance(revision, int) or isinstance(revision, bool)):
-        raise ValueError("revision must be an integer")
+        raise BadKey("revision", "revision must be an integer")
     return lambda: kb_snapshot(url, framework, revision)
 
 
@@ -345,15 +383,24 @@ def _entry(path: Path, text: str, index: int, table: dict[str, Any], engine: str
     if not isinstance(name, str):
         raise SuiteError(f'{path}: framework #{index} needs a name = "…"')
     anchor = f'"{name}"'
+
+    def at_key(key: str, message: str) -> SuiteError:
+        """``message`` at ``key``'s line in this table, else at the name's line."""
+        line = _key_line(text, index, key)
+        if line is None:
+            return _located(path, text, anchor, f"{name}: {message}")
+        return SuiteError(f"{path}:{line}: {name}: {message}")
+
     unknown = set(table) - _KEYS
     if unknown:
-        raise _located(path, text, anchor, f"{name}: unknown key {sorted(unknown)[0]!r}")
+        key = sorted(unknown)[0]
+        raise at_key(key, f"unknown key {key!r}")
     sources = [s for s in _SOURCES if s in table]
     if len(sources) != 1:
         raise _located(path, text, anchor, f"{name}: give exactly one of {', '.join(_SOURCES)}")
     facts_raw = table.get("expect", [])
     if not isinstance(facts_raw, list) or not all(isinstance(f, str) for f in facts_raw):
-        raise _located(path, text, anchor, f"{name}: expect must be a list of strings")
+        raise at_key("expect", "expect must be a list of strings")
     try:
         if sources[0] == "arguments":
             load = _inline(table)
@@ -361,8 +408,8 @@ def _entry(path: Path, text: str, index: int, table: dict[str, Any], engine: str
             load = _from_file(table, path.parent)
         else:
             load = _from_kb(table, name)
-    except ValueError as exc:
-        raise _located(path, text, anchor, f"{name}: {exc}") from None
+    except BadKey as exc:
+        raise at_key(exc.key, str(exc)) from None
     facts = []
     for raw in facts_raw:
         try:

@@ -25,8 +25,16 @@ renames one: the index, then the name as a JSON string literal (so any
 Unicode, quotes and newlines survive).  :func:`write` numbers the arguments
 1..n in document order and emits a name comment for every argument whose name
 is not already its number, so ``parse(write(doc))`` keeps names and order.  A
-comment that starts ``#name <digits> "`` must be a well-formed name comment;
-other comments are ignored.
+comment whose first word is ``#name`` (``#name`` then white space or the end of
+the line) must be a well-formed name comment, else it is an error, so a
+misspelt name is never silently dropped; other comments (``# name …``,
+``#names …``) are ignored.
+
+**The solver interface** (``seewhy solve``, ``seewhy-iccma``) reads a file with
+``names=False`` (:func:`read_framework_indexed`): as the ICCMA'23 rules say,
+every ``#`` line is then a comment, name comments included, and the arguments
+are ``"1"`` … ``"n"``, so queries (``-a 3``) and witnesses (``w 1 3``) are
+indices.  ``kb import`` and the other readers keep the names (``names=True``).
 
 Supports cannot be expressed: :func:`write` rejects a document that has any.
 Labels, weights and provenance are not written.
@@ -41,10 +49,11 @@ from __future__ import annotations
 
 import json
 import re
+from pathlib import Path
 
 import numpy as np
 
-from kb.formats._common import FormatError, check_writable, name_problem
+from kb.formats._common import FormatError, check_writable, decode, name_problem
 from kb.formats.document import ArgumentRecord, Document, RelationRecord
 from reasoning.framework import AF
 
@@ -52,7 +61,8 @@ MAX_ARGUMENTS = 10_000_000
 
 _HEADER = re.compile(r"p[ \t]+af[ \t]+([0-9]+)")
 _COMMENT_LINE = re.compile(r"^[ \t\r]*#[^\n]*", re.MULTILINE)
-_NAME_COMMENT = re.compile(r'^[ \t\r]*#name[ \t]+([0-9]+)[ \t]+("[^\n]*)', re.MULTILINE)
+_NAME_LINE = re.compile(r"^[ \t\r]*#name(?=[ \t\r\n]|$)([^\n]*)", re.MULTILINE)
+_NAME_FIELDS = re.compile(r'[ \t\r]+([0-9]+)[ \t\r]+("[^\n]*)')
 _FIELD_SEP = re.compile(r"[ \t\r]+")
 _DIGITS = re.compile(r"[0-9]+")
 _BLANK = " \t\r"
@@ -81,6 +91,21 @@ def _header(text: str, source: str) -> tuple[int, int, int]:
     raise FormatError("missing header 'p af <n>'", source)
 
 
+def _name_comment(rest: str, source: str, lineno: int) -> tuple[int, str]:
+    """``(0-based index, name)`` of a name comment; ``rest`` is what follows ``#name``."""
+    match = _NAME_FIELDS.fullmatch(rest.rstrip(_BLANK))
+    try:
+        name = json.loads(match.group(2)) if match else None  # a str: it starts with '"'
+    except json.JSONDecodeError:
+        name = None
+    if match is None or name is None:
+        raise FormatError("malformed name comment: expected '#name <i> \"<name>\"'", source, lineno)
+    problem = name_problem(name)
+    if problem:
+        raise FormatError(problem, source, lineno)
+    return int(match.group(1)) - 1, name
+
+
 def _names(text: str, n: int, source: str) -> list[str]:
     """Argument names: ``"1"`` … ``"n"``, with name comments applied."""
     names = [str(i) for i in range(1, n + 1)]
@@ -88,19 +113,10 @@ def _names(text: str, n: int, source: str) -> list[str]:
         return names
     named_at: dict[int, int] = {}  # index (0-based) -> line of its name comment
     lineno, last = 1, 0
-    for match in _NAME_COMMENT.finditer(text):
-        lineno += text.count("\n", last, match.start())
-        last = match.start()
-        try:
-            name = json.loads(match.group(2).rstrip(_BLANK))
-        except json.JSONDecodeError:
-            raise FormatError(
-                "malformed name comment: expected '#name <i> \"<name>\"'", source, lineno
-            ) from None
-        problem = name_problem(name)
-        if problem:
-            raise FormatError(problem, source, lineno)
-        i = int(match.group(1)) - 1
+    for line in _NAME_LINE.finditer(text):
+        lineno += text.count("\n", last, line.start())
+        last = line.start()
+        i, name = _name_comment(line.group(1), source, lineno)
         if not 0 <= i < n:
             raise FormatError(f"name comment for argument {i + 1}, not in 1..{n}", source, lineno)
         if i in named_at:
@@ -163,21 +179,34 @@ def _attacks(body: str, n: int, first_line: int, source: str) -> tuple[np.ndarra
     return pairs[:, 0], pairs[:, 1]
 
 
-def _scan(text: str, source: str) -> tuple[list[str], np.ndarray, np.ndarray]:
-    """Names and 0-based attack arrays (in file order, duplicates kept)."""
+def _scan(text: str, source: str, names: bool = True) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """Argument names and 0-based attack arrays (in file order, duplicates kept).
+
+    ``names=False`` ignores name comments: the arguments are ``"1"`` … ``"n"``."""
     n, header_line, body_start = _header(text, source)
-    names = _names(text, n, source)
+    named = _names(text, n, source) if names else [str(i) for i in range(1, n + 1)]
     body = text[body_start:]
     if "#" in body:
         body = _COMMENT_LINE.sub("", body)  # keeps the newlines, so line numbers hold
     src, dst = _attacks(body, n, header_line + 1, source)
-    return names, src, dst
+    return named, src, dst
 
 
-def parse_framework_fast(text: str, source: str = "<string>") -> AF:
-    """Read an ICCMA'23 file straight into an :class:`~reasoning.AF`."""
-    names, src, dst = _scan(text, source)
-    return AF.from_indices(names, src, dst)
+def parse_framework_fast(text: str, source: str = "<string>", *, names: bool = True) -> AF:
+    """Read an ICCMA'23 file straight into an :class:`~reasoning.AF`.
+
+    ``names=False``: every ``#`` line is a comment and the arguments are ``"1"`` … ``"n"``
+    (the ICCMA'23 rules; the solver interface's reading)."""
+    named, src, dst = _scan(text, source, names)
+    return AF.from_indices(named, src, dst)
+
+
+def read_framework_indexed(path: str | Path) -> AF:
+    """Read the ICCMA'23 file at ``path`` as the ICCMA'23 rules do: name comments are
+    plain comments, the arguments are ``"1"`` … ``"n"`` (``seewhy solve``'s reading).
+
+    Raises :class:`FormatError` for bad content and ``OSError`` if the file cannot be read."""
+    return parse_framework_fast(decode(Path(path).read_bytes(), str(path)), str(path), names=False)
 
 
 def parse(text: str, source: str = "<string>", name: str = "default") -> Document:

@@ -211,8 +211,39 @@ def test_registry_and_detection(tmp_path) -> None:
     assert {p: formats.detect_format(p) for p in cases} == cases
     with pytest.raises(FormatError, match="cannot tell the format"):
         formats.detect_format("a.txt")
+    with pytest.raises(FormatError, match="choose one of i23, apx, tgf, json, aif, graphml$"):
+        formats.detect_format("a.txt", "read")  # not dot, which cannot be read
+    with pytest.raises(FormatError, match="choose one of .*graphml, dot$"):
+        formats.detect_format("a.txt", "write")
     with pytest.raises(FormatError, match="cannot be read"):
         formats.parse("", "dot")
+
+
+def test_a_file_that_cannot_be_read_is_named_in_one_line(tmp_path) -> None:
+    missing, folder = tmp_path / "x.apx", tmp_path / "adir.apx"
+    folder.mkdir()
+    with pytest.raises(FileNotFoundError) as caught:
+        formats.read_document(missing)
+    assert str(caught.value) == f"{missing}: no such file"
+    with pytest.raises(IsADirectoryError) as caught:
+        formats.read_framework(folder)
+    assert str(caught.value) == f"{folder}: is a directory"
+
+
+def test_aif_undercuts_are_still_skipped_not_refused() -> None:
+    text = (
+        '{"nodes": [{"nodeID": "a", "type": "I"}, {"nodeID": "b", "type": "I"},'
+        ' {"nodeID": "x", "type": "I"}, {"nodeID": "r", "type": "RA"},'
+        ' {"nodeID": "c", "type": "CA"}],'
+        ' "edges": [{"fromID": "a", "toID": "r"}, {"fromID": "r", "toID": "b"},'
+        ' {"fromID": "x", "toID": "c"}, {"fromID": "c", "toID": "r"}]}'
+    )
+    assert formats.parse(text, "aif").relations == [RelationRecord("support", "a", "b")]
+
+
+def test_tgf_edges_labelled_attack_support_or_nothing() -> None:
+    doc = formats.parse("a\nb\n#\na b attack\nb a support\nb b\n", "tgf")
+    assert doc.attacks == [("a", "b"), ("b", "b")] and doc.supports == [("b", "a")]
 
 
 def test_read_document_and_framework(tmp_path) -> None:
@@ -266,6 +297,8 @@ MALFORMED = [
     ("i23", "p af 2\np af 2\n", 2, "'p' is not a number"),
     ("i23", 'p af 2\n#name 3 "c"\n', 2, "not in 1..2"),
     ("i23", 'p af 2\n#name 1 "a\n', 2, "malformed name comment"),
+    ("i23", "p af 2\n1 2\n#name 1 plain\n", 3, "malformed name comment"),
+    ("i23", "p af 2\n#name\n", 2, "malformed name comment"),
     ("i23", 'p af 2\n#name 1 "2"\n', 2, "name '2' given to arguments 1 and 2"),
     ("i23", 'p af 2\n#name 1 "a"\n#name 1 "b"\n', 3, "named twice"),
     ("apx", "arg(a).\natt(a,b).\n", 2, "attack names unknown argument 'b'"),
@@ -281,6 +314,19 @@ MALFORMED = [
     ("tgf", "a\na\n", 2, "duplicate argument 'a'"),
     ("tgf", "a\n#\na b\n", 3, "attack names unknown argument 'b'"),
     ("tgf", "a x\nb\n#\na b\nb", 5, "expected an edge"),
+    (
+        "tgf",
+        "a\nb\n#\na b support\na b frob\n",
+        5,
+        "unknown edge label 'frob' (an edge is labelled 'attack', 'support', or not at all",
+    ),  # fmt: skip
+    ("json", '{"format": "seewhy", "version": 1,\n"name": ""}', 1, "empty framework name"),
+    (
+        "json",
+        '{"format": "seewhy", "version": 1, "name": 5}',
+        1,
+        "framework name must be a string, not int",
+    ),  # fmt: skip
     ("json", "", 0, "empty file"),
     ("json", JSON_HEAD + ' "arguments": [{"name": "a"}', 2, "invalid JSON"),
     ("json", "[" * 100_000, 0, "nested too deeply"),
@@ -309,6 +355,20 @@ MALFORMED = [
         "edge names unknown node '9'",
     ),
     ("aif", '{"nodes": [\n{"nodeID": true, "type": "I"}]}', 2, "must be a string"),
+    (
+        "aif",
+        '{"nodes": [{"nodeID": "a", "type": "I"}, {"nodeID": "s", "type": "CA"}],\n"edges": [\n'
+        '{"fromID": "a", "toID": "s"}]}',
+        3,
+        "conflict node 's' (CA) has no outgoing edge: the attack from 'a' has no target",
+    ),
+    (
+        "aif",
+        '{"nodes": [{"nodeID": "a", "type": "I"}, {"nodeID": "s", "type": "RA"}],\n"edges": [\n'
+        '{"fromID": "s", "toID": "a"}]}',
+        3,
+        "inference node 's' (RA) has no incoming edge: the support on 'a' has no source",
+    ),
     ("graphml", "", 0, "empty file"),
     ("graphml", GRAPHML_HEAD + '<graph id="g">\n<node id="a"/>', 3, "invalid XML: no element"),
     ("graphml", BOMB, 2, "DTD"),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -96,7 +97,8 @@ def test_learner_train_names_an_unknown_scenario(kb_url):
     assert "unknown scenario '9'" in res.output and "Traceback" not in res.output
     res = CliRunner().invoke(app, ["learner", "train", "-F", "l", "--method", "ht", "--kb", kb_url])
     assert res.exit_code == 2
-    assert "--method must be one of abl, aabl, abl-eps, not 'ht'" in " ".join(res.output.split())
+    message = "--method must be one of abl, aabl, abl-eps (or abl_eps), not 'ht'"
+    assert message in " ".join(res.output.split())
 
 
 def test_learn_refuses_a_directory_as_its_json_file_before_running(tmp_path):
@@ -104,3 +106,72 @@ def test_learn_refuses_a_directory_as_its_json_file_before_running(tmp_path):
     text = " ".join(res.output.replace("│", " ").split())
     assert res.exit_code == 2
     assert "is a directory, not a file" in text and "Traceback" not in text
+
+
+def test_learner_train_refuses_a_framework_without_a_saved_learner(kb_url, tmp_path):
+    apx = tmp_path / "f.apx"
+    apx.write_text("arg(a).\narg(b).\natt(a,b).\n")
+    res = runner.invoke(app, ["kb", "import", str(apx), "-F", "expert", "--kb", kb_url])
+    assert res.exit_code == 0, res.output
+    res = runner.invoke(
+        app, ["learner", "train", "-F", "expert", "--attempts", "10", "--kb", kb_url]
+    )
+    assert res.exit_code == 2
+    assert "framework 'expert' holds no saved learner" in " ".join(res.output.split())
+    listed = runner.invoke(app, ["kb", "list", "-F", "expert", "--kb", kb_url, "--json"])
+    assert listed.exit_code == 0
+    assert len(json.loads(listed.output)["arguments"]) == 2  # nothing written
+    for _ in range(2):  # a framework that holds a learner may be trained again
+        res = runner.invoke(
+            app, ["learner", "train", "-F", "robot", "--attempts", "10", "--kb", kb_url]
+        )
+        assert res.exit_code == 0, res.output
+
+
+def test_abl_eps_is_spelt_either_way_and_named_in_its_explanation(kb_url):
+    res = runner.invoke(
+        app, ["learner", "train", "-F", "eps", "--method", "abl_eps", "--attempts", "20",
+              "--kb", kb_url]
+    )  # fmt: skip
+    assert res.exit_code == 0, res.output
+    instance = "loc1=none,loc2=none,loc3=none,loc4=none,loc5=red-ball,loc6=none"
+    res = runner.invoke(
+        app, ["learner", "why", "-F", "eps", "--instance", instance, "--kb", kb_url, "--json"]
+    )
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.output)["learner"] == "ABL-eps"
+    res = runner.invoke(
+        app, ["learn", "--methods", "abl-eps,aabl", "--runs", "1", "--attempts", "5"]
+    )
+    assert res.exit_code == 0, res.output
+    assert "abl_eps" in res.output
+
+
+def test_learner_why_refuses_a_key_given_twice(kb_url):
+    res = runner.invoke(
+        app, ["learner", "why", "-F", "s1", "--instance", "loc5=green-person,loc5=none",
+              "--kb", kb_url]
+    )  # fmt: skip
+    assert res.exit_code == 2
+    assert "loc5 given twice" in res.output and "Traceback" not in res.output
+
+
+def test_learn_labels_a_short_run_by_its_attempts():
+    res = runner.invoke(app, ["learn", "--methods", "aabl", "--runs", "1", "--attempts", "5"])
+    assert res.exit_code == 0, res.output
+    assert "acc@5" in res.output and "acc@30" not in res.output
+    assert "1–5" in res.output and "31–" not in res.output and "1–30" not in res.output
+    res = runner.invoke(app, ["learn", "--methods", "aabl", "--runs", "1", "--attempts", "40"])
+    assert "acc@30" in res.output and "1–30" in res.output and "31–40" in res.output
+
+
+@pytest.mark.parametrize("option", ["--json", "--plot"])
+def test_learn_reports_an_output_it_cannot_write(tmp_path, option):
+    suffix = ".json" if option == "--json" else ".png"
+    for path in (tmp_path / ("x" * 300 + suffix), Path("/proc") / f"r{suffix}"):
+        res = runner.invoke(
+            app, ["learn", "--methods", "aabl", "--runs", "1", "--attempts", "5", option, str(path)]
+        )
+        text = " ".join(res.output.split())
+        assert res.exit_code == 2, text
+        assert f"error: cannot write {path}:" in text and "Traceback" not in text

@@ -185,3 +185,24 @@ def test_an_unknown_name_of_the_package_is_an_attribute_error():
 
     with pytest.raises(AttributeError, match="no attribute 'explains'"):
         reasoning.explains  # noqa: B018
+
+
+def test_skeptical_acceptance_without_any_stable_extension_says_it_is_vacuous() -> None:
+    """1 → 2 → 3 → 1, 3 → 4, 4 → 4: no stable extension, so 4 is skeptically accepted."""
+    af = AF(["1", "2", "3", "4"], [("1", "2"), ("2", "3"), ("3", "1"), ("3", "4"), ("4", "4")])
+    e = explain(af, "4", "ST", "skeptical")
+    verify(af, e)
+    assert e.accepted and e.kind == "all-extensions" and e.extensions == ()
+    text = e.to_text()
+    assert "there is no stable extension" in text and "vacuously" in text
+    rejects(af, tamper(e, accepted=False))
+
+
+def test_skeptical_acceptance_in_every_extension_lists_them() -> None:
+    """a ↔ b, a → c, b → c, c → d: d is in both preferred extensions, not grounded."""
+    af = AF(["a", "b", "c", "d"], [("a", "b"), ("b", "a"), ("a", "c"), ("b", "c"), ("c", "d")])
+    e = explain(af, "d", "PR", "skeptical")
+    verify(af, e)
+    assert e.kind == "all-extensions" and len(e.extensions) == 2
+    assert "d is in each of the 2 preferred extensions:" in e.to_text()
+    assert "vacuously" not in e.to_text()

@@ -57,3 +57,18 @@ def test_iccma_cli_answers_unknown_on_timeout(tmp_path):
     small.write_text("p af 2\n1 2\n")
     result = CliRunner().invoke(iccma, ["-p", "SE-GR", "-f", str(small), "--timeout", "30"])
     assert result.exit_code == 0 and result.stdout == "w 1\n"
+
+
+@pytest.mark.parametrize(
+    ("limits", "message"),
+    [
+        ({"timeout": float("inf")}, "--timeout must be a positive number"),
+        ({"timeout": 1e10}, "--timeout must be at most"),
+        ({"memory_mb": float("inf")}, "--memory-mb must be a positive number"),
+        ({"memory_mb": 1e300}, "--memory-mb must be at most"),
+        ({"memory_mb": float("nan")}, "--memory-mb must be a positive number"),
+    ],
+)
+def test_limits_that_cannot_be_applied_are_refused(limits, message):
+    with pytest.raises(ValueError, match=message):
+        run_limited(_sleep, 0, **limits)

@@ -111,7 +111,25 @@ def test_kb_framework_at_a_revision(tmp_path, kb, kb_url):
         (FIG21 + 'expect = ["A accepted credulously under XX"]\n', "unknown semantics 'XX'", 6),
         (FIG21 + 'expect = ["extensions under PR == [[A, [B]]"]\n', "mixes names and sets", 6),
         (FIG21 + 'file = "x.apx"\n', "exactly one of", 3),
-        (FIG21 + 'colour = "red"\n', "unknown key 'colour'", 3),
+        (FIG21 + 'colour = "red"\n', "unknown key 'colour'", 6),
+        (FIG21 + 'expect = "grounded == [C]"\n', "expect must be a list of strings", 6),
+        (
+            FIG21 + 'expect = ["extensions under PR == [[A, C], [B, C], [C, A]]"]\n',
+            "extension [A, C] is listed twice",
+            6,
+        ),
+        (
+            '[[framework]]\nname = "t"\narguments = ["a","b"]\nattacks = [["a","b","c"]]\n'
+            'expect = ["grounded == [a]"]\n',
+            "t: attacks must be a list of [from, to] pairs",
+            4,
+        ),
+        ('[[framework]]\nname = "t"\narguments = ["a", 1]\n', "arguments must be a list", 3),
+        (
+            FIG21 + '\n[[framework]]\nname = "g"\nkb = "sqlite://"\n\nrevision = "7"\n',
+            "g: revision must be an integer",
+            11,
+        ),
         ('engine = "fast"\n' + FIG21, "engine must be one of", 1),
         (FIG21 + FIG21, "two frameworks are named 'fig2.1'", 3),
         ('[[framework]]\nname = "f"\nfile = "missing.apx"\n', "missing.apx", None),
@@ -155,3 +173,27 @@ def test_set_syntax():
     for bad in ("[a, [b]]", "[a", "a]", "[a]]", "[a,,b]"):
         with pytest.raises(ValueError):
             parse_sets(bad)
+
+
+def test_semantics_of_a_fact_are_case_insensitive(tmp_path):
+    suite = write(
+        tmp_path,
+        FIG21
+        + """expect = [
+            "C accepted skeptically under pr",
+            "A accepted credulously under Pr",
+            "count under st == 2",
+        ]
+        """,
+    )
+    result = regress(suite)
+    assert result.exit_code == 0, result.output
+
+
+def test_a_json_file_that_cannot_be_written_exits_2_in_one_line(tmp_path):
+    suite = write(tmp_path, FIG21 + 'expect = ["grounded == [C]"]\n')
+    for path in (tmp_path / ("x" * 300 + ".json"), Path("/proc/r.json")):
+        result = regress(suite, "--json", path)
+        assert result.exit_code == 2, result.output
+        assert f"error: cannot write {path}:" in result.stderr
+        assert "Traceback" not in result.output

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from kb.formats import read_framework
+from kb.formats import parse, read_framework, write
 from reasoning import SEMANTICS, extensions
 from reasoning.bipolar import BIPOLAR_SEMANTICS
 from ui.cli import app as seewhy
@@ -115,6 +115,38 @@ def test_apx_tgf_and_bipolar_input(tmp_path):
     assert solve("-p", "EE-PR", "-f", str(tgf), "-fo", "tgf")[1] == ["w A C", "w B C"]
 
 
+NAMED = 'p af 3\n#name 1 "a"\n#name 2 "b"\n#name 3 "c"\n# a comment\n1 2\n2 3\n'
+
+
+def test_name_comments_are_comments_to_the_solver(tmp_path):
+    path = tmp_path / "named.af"
+    path.write_text(NAMED)
+    assert solve("-p", "SE-PR", "-f", str(path)) == (0, ["w 1 3"], "")
+    assert solve("-p", "DC-PR", "-f", str(path), "-a", "1")[:2] == (0, ["YES", "w 1 3"])
+    assert solve("-p", "DS-PR", "-f", str(path), "-a", "2")[:2] == (0, ["NO", "w 1 3"])
+    assert solve("-p", "DC-PR", "-f", str(path), "-a", "a")[0] == 2
+    malformed = tmp_path / "malformed.af"
+    malformed.write_text("p af 2\n#name 1 plain\n1 2\n")  # a comment to ICCMA'23
+    assert solve("-p", "EE-GR", "-f", str(malformed))[:2] == (0, ["w 1"])
+
+
+def test_kb_import_keeps_the_names_of_name_comments(tmp_path):
+    path = tmp_path / "named.af"
+    path.write_text(NAMED)
+    url = f"sqlite:///{tmp_path / 'k.db'}"
+    result = runner.invoke(seewhy, ["kb", "import", str(path), "-F", "n", "--kb", url])
+    assert result.exit_code == 0, result.output
+    code, lines, _ = solve("why", "c", "-F", "n", "--kb", url, "--json", app=seewhy)
+    assert code == 0 and '"accepted": true' in "\n".join(lines)
+
+
+def test_every_readable_format_is_a_solver_format(tmp_path):
+    path = tmp_path / "fig.json"
+    path.write_text(write(parse("arg(A). arg(B). att(A,B).", "apx"), "json"))
+    assert solve("-p", "EE-GR", "-f", str(path), "-fo", "json")[:2] == (0, ["w A"])
+    assert solve("-p", "EE-GR", "-f", str(path))[:2] == (0, ["w A"])
+
+
 def test_problems_formats_and_banner():
     code, lines, _ = solve("--problems")
     assert code == 0 and len(lines) == 1
@@ -122,7 +154,7 @@ def test_problems_formats_and_banner():
     assert listed == problems()
     assert {"DC-CO", "DS-PR", "SE-ST", "EE-PR", "CE-ID", "EE-CPR"} <= set(listed)
     assert len(listed) == 5 * (len(SEMANTICS) + len(BIPOLAR_SEMANTICS))
-    assert solve("--formats")[1] == ["[i23,apx,tgf]"]
+    assert solve("--formats")[1] == ["[i23,apx,tgf,json,aif,graphml]"]
     code, lines, _ = solve()
     assert code == 0 and lines[0].startswith("seewhy")
 
@@ -141,6 +173,10 @@ def test_problems_formats_and_banner():
         (["-p", "EE-PR", "--engine", "fast"], "fast"),
         (["-p", "SE-PR", "--timeout", "-1"], "--timeout must be a positive number, not -1"),
         (["-p", "SE-PR", "--memory-mb", "0"], "--memory-mb must be a positive number, not 0"),
+        (["-p", "EE-PR", "--timeout", "inf"], "--timeout must be a positive number, not inf"),
+        (["-p", "EE-PR", "--timeout", "1e10"], "--timeout must be at most"),
+        (["-p", "EE-PR", "--memory-mb", "inf"], "--memory-mb must be a positive number, not inf"),
+        (["-p", "EE-PR", "--memory-mb", "1e300"], "--memory-mb must be at most"),
     ],
 )
 def test_bad_calls_exit_2_with_a_message(tmp_path, args, message):

@@ -75,6 +75,7 @@ def test_explains_a_kb_framework_at_a_revision(kb, kb_url):
         (["why", "a", "--mode", "sometimes", "-f", "{f}"], "sometimes"),
         (["why", "a", "-f", "{f}", "--framework", "x"], "either -f FILE or --framework"),
         (["why", "a", "-f", "{missing}"], "missing"),
+        (["why", "a", "-f", "{f}", "--revision", "3"], "--revision goes with a KB framework"),
     ],
 )
 def test_bad_input_exits_2(fig21, tmp_path, args, message):
@@ -106,3 +107,13 @@ def test_without_a_framework_why_explains_the_kbs_default_one(kb_url):
     assert json.loads(result.stdout)["accepted"] is False
     named = runner.invoke(app, ["why", "a", "-F", "default", "--kb", kb_url, "--json"])
     assert named.stdout == result.stdout
+
+
+def test_skeptical_acceptance_without_a_stable_extension_is_explained(tmp_path):
+    path = tmp_path / "odd.af"
+    path.write_text("p af 4\n1 2\n2 3\n3 1\n3 4\n4 4\n")
+    result = runner.invoke(app, ["why", "4", "-f", str(path), "-s", "ST", "--mode", "skeptical"])
+    assert result.exit_code == 0, result.output
+    text = " ".join(result.stdout.replace("│", " ").split())
+    assert "4 is accepted (skeptical, ST)" in text
+    assert "there is no stable extension, so 4 is accepted skeptically vacuously" in text
