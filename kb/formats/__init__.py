@@ -27,7 +27,7 @@ from pathlib import Path
 from types import ModuleType
 
 from kb.formats import aif, apx, dot, graphml, iccma, json_format, tgf
-from kb.formats._common import FormatError, decode
+from kb.formats._common import FormatError, decode, read_bytes
 from kb.formats.document import ArgumentRecord, Document, RelationRecord
 from reasoning.framework import AF, BAF
 
@@ -114,23 +114,6 @@ def _read(path: str | Path, fmt: str | None) -> tuple[str, str]:
     fmt = fmt or detect_format(path, "read")
     _format(fmt, str(path), "read")
     return fmt, decode(read_bytes(path), str(path))
-
-
-def read_bytes(path: str | Path) -> bytes:
-    """The content of the file ``path``; one that cannot be read raises an
-    ``OSError`` of the same kind whose text is one line, ``path: reason`` (``no
-    such file``, ``is a directory``, ``permission denied`` …)."""
-    try:
-        return Path(path).read_bytes()
-    except FileNotFoundError:
-        raise FileNotFoundError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise IsADirectoryError(f"{path}: is a directory") from None
-    except PermissionError:
-        raise PermissionError(f"{path}: permission denied") from None
-    except OSError as exc:
-        reason = (exc.strerror or type(exc).__name__).lower()
-        raise OSError(f"{path}: {reason}") from None
 
 
 def read_document(path: str | Path, fmt: str | None = None, name: str = "default") -> Document:

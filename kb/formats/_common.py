@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Hashable
+from pathlib import Path
 from typing import Any
 
 from kb.formats.document import (
@@ -210,3 +211,20 @@ def check_writable(doc: Document, fmt: str) -> None:
                 problem = problem or f"{rel.kind} names unknown argument {end!r}"
         if problem:
             raise FormatError(problem, where)
+
+
+def read_bytes(path: str | Path) -> bytes:
+    """The content of the file ``path``; one that cannot be read raises an
+    ``OSError`` of the same kind whose text is one line, ``path: reason`` (``no
+    such file``, ``is a directory``, ``permission denied`` …)."""
+    try:
+        return Path(path).read_bytes()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise IsADirectoryError(f"{path}: is a directory") from None
+    except PermissionError:
+        raise PermissionError(f"{path}: permission denied") from None
+    except OSError as exc:
+        reason = (exc.strerror or type(exc).__name__).lower()
+        raise OSError(f"{path}: {reason}") from None

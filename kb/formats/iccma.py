@@ -53,7 +53,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kb.formats._common import FormatError, check_writable, decode, name_problem
+from kb.formats._common import FormatError, check_writable, decode, name_problem, read_bytes
 from kb.formats.document import ArgumentRecord, Document, RelationRecord
 from reasoning.framework import AF
 
@@ -206,7 +206,7 @@ def read_framework_indexed(path: str | Path) -> AF:
     plain comments, the arguments are ``"1"`` … ``"n"`` (``seewhy solve``'s reading).
 
     Raises :class:`FormatError` for bad content and ``OSError`` if the file cannot be read."""
-    return parse_framework_fast(decode(Path(path).read_bytes(), str(path)), str(path), names=False)
+    return parse_framework_fast(decode(read_bytes(path), str(path)), str(path), names=False)
 
 
 def parse(text: str, source: str = "<string>", name: str = "default") -> Document:
