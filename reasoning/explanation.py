@@ -159,8 +159,8 @@ class Explanation:
         n = len(self.extensions)
         if n == 0:
             return (
-                f"  there is no {name} extension, so {self.argument} is accepted skeptically "
-                "vacuously (it is in every one of none)"
+                f"  there is no {name} extension, so {self.argument} is accepted skeptically, "
+                "vacuously: no extension leaves it out"
             )
         return f"  {self.argument} is in each of the {n} {name} extension{'s' * (n > 1)}:"
 

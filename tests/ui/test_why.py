@@ -116,4 +116,4 @@ def test_skeptical_acceptance_without_a_stable_extension_is_explained(tmp_path):
     assert result.exit_code == 0, result.output
     text = " ".join(result.stdout.replace("│", " ").split())
     assert "4 is accepted (skeptical, ST)" in text
-    assert "there is no stable extension, so 4 is accepted skeptically vacuously" in text
+    assert "there is no stable extension, so 4 is accepted skeptically, vacuously" in text
