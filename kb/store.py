@@ -222,9 +222,14 @@ def _check_name(name: object, what: str = "argument name") -> None:
 
 
 def check_framework_name(name: object) -> None:
-    """Refuse a framework name that is not a non-empty string (:class:`IntegrityError`),
-    as creating a framework does: for callers that check before they open a KB."""
+    """Refuse a framework name that is not a non-empty string, or that holds a comma
+    (:class:`IntegrityError`), as creating a framework does: for callers that check
+    before they open a KB. The change log names the frameworks of an undo that spans
+    several joined by commas (:meth:`KnowledgeBase.history`), so a comma in a name
+    would put one framework's changes into another's history."""
     _check_name(name, "framework name")
+    if "," in name:
+        raise IntegrityError(f"framework name must not hold a comma: {name!r}")
 
 
 class Transaction:
@@ -249,7 +254,7 @@ class Transaction:
             return row.id
         if not create:
             raise NotFoundError(f"no framework named {name!r}")
-        _check_name(name, "framework name")
+        check_framework_name(name)
         fid = self.conn.execute(
             s.frameworks.insert().values(name=name, created_tx=self.txid, revision=self.txid)
         ).inserted_primary_key[0]

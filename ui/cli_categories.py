@@ -46,6 +46,7 @@ from ui.cli_kb import (
     user_errors,
 )
 from ui.cli_learn import KbUrl
+from ui.iccma import writing
 
 out = Console(markup=False)  # names and paths are shown as given, never as markup
 ModelDir = Annotated[
@@ -182,12 +183,15 @@ def ask(
         if evidence is not None:
             out.print(f"  {evidence.text()}", highlight=False)
         out.print(_ranking(answer, taught, topics))
-    if json_file is not None:
+    if json_file is not None:  # the answers are in the KB: a file that cannot be written is said so
         doc = [_as_json(path, name, a, e) for name, path, a, e in answers]
-        json_file.write_text(json.dumps(doc, indent=1) + "\n")
+        with user_errors(), writing(json_file):
+            json_file.write_text(json.dumps(doc, indent=1) + "\n")
     drawn = [word_leaning(e, path.name) for _, path, _, e in answers if e is not None]
     if png is not None and drawn:
-        out.print(f"keypoints by the category they lean to: {render_segmentations(drawn, png)}")
+        with user_errors(), writing(png):
+            drawn_to = render_segmentations(drawn, png)
+        out.print(f"keypoints by the category they lean to: {drawn_to}")
     elif png is not None:
         out.print(f"no {png} drawn: with one category known there is no runner-up to weigh")
 

@@ -65,12 +65,16 @@ def require_directory(path: Path | None, option: str) -> None:
     directory itself, before any work is done."""
     if path is None:
         return
-    if not path.parent.is_dir():
-        raise typer.BadParameter(
-            f"no directory {path.parent} to write {path.name} in", param_hint=option
-        )
-    if path.is_dir():
-        raise typer.BadParameter(f"{path} is a directory, not a file", param_hint=option)
+    try:
+        if not path.parent.is_dir():
+            raise typer.BadParameter(
+                f"no directory {path.parent} to write {path.name} in", param_hint=option
+            )
+        if path.is_dir():
+            raise typer.BadParameter(f"{path} is a directory, not a file", param_hint=option)
+    except OSError as exc:  # a name too long for the file system, say
+        message = f"cannot write {path}: {exc.strerror}"
+        raise typer.BadParameter(message, param_hint=option) from None
 
 
 def require_image(path: Path | None, option: str) -> Path | None:

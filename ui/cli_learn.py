@@ -180,6 +180,8 @@ def parse_instance(text: str) -> dict[str, str]:
         raise BadInput(f"instance must be k=v,k=v, not {text!r}")
     instance: dict[str, str] = {}
     for k, v in pairs:
+        if not k.strip():
+            raise BadInput(f"instance: a value without its feature in {text!r}")
         if k.strip() in instance:
             raise BadInput(f"instance: {k.strip()} given twice")
         instance[k.strip()] = v.strip()

@@ -32,6 +32,7 @@ from perception.synthetic import CATEGORIES, generate_dataset
 from ui.cli_categories import print_undo, tracked
 from ui.cli_kb import Actor, require_directory, require_folder, require_image, user_errors
 from ui.cli_learn import KbUrl
+from ui.iccma import writing
 
 out = Console(markup=False)  # names and paths are shown as given, never as markup
 ModelDir = Annotated[Path, typer.Option("--model", help="Segmenter model directory.")]
@@ -197,12 +198,14 @@ def see(
     out.print(seen.text)
     source = "the file's own" if read.normals is not None else "estimated (the file has none)"
     out.print(f"surface normals: {source}")
-    if png is not None:
-        drawn = render_segmentations([recognised(read.points, seen, cloud.name)], png)
+    if png is not None:  # the answer is in the KB: a file that cannot be written is said so
+        with user_errors(), writing(png):
+            drawn = render_segmentations([recognised(read.points, seen, cloud.name)], png)
         out.print(f"parts drawn to {drawn}")
     if json_file is not None:
         doc = {"cloud": str(cloud), "object": object_id or cloud.stem, **seen.to_dict()}
-        json_file.write_text(json.dumps(doc, indent=1) + "\n")
+        with user_errors(), writing(json_file):
+            json_file.write_text(json.dumps(doc, indent=1) + "\n")
 
 
 def _no_segmenter(model: Path) -> str:

@@ -101,12 +101,13 @@ def bad_input(program: str) -> Iterator[None]:
 
 @contextmanager
 def writing(path: Path | None) -> Iterator[None]:
-    """Report a failure to write the output file ``path`` as :class:`BadInput`
-    ``cannot write PATH: reason`` (inside :func:`bad_input`: one line, exit 2)."""
+    """Report a failure to write the output file ``path`` as an ``OSError`` that says
+    ``cannot write PATH: reason`` (inside :func:`bad_input` or
+    :func:`ui.cli_kb.user_errors`: one line, exit 2)."""
     try:
         yield
     except OSError as exc:
-        raise BadInput(f"cannot write {path}: {exc.strerror or exc}") from None
+        raise OSError(f"cannot write {path}: {exc.strerror or exc}") from None
 
 
 def check_choice(value: str, choices: tuple[str, ...], what: str) -> None:

@@ -60,7 +60,7 @@ from pathlib import Path
 from typing import Any
 
 from kb.errors import KBError
-from kb.formats import FormatError, read_framework
+from kb.formats import FormatError, decode, read_bytes, read_framework
 from reasoning import (
     AF,
     BAF,
@@ -350,9 +350,9 @@ def load_suite(path: Path, engine: str | None = None) -> tuple[str, list[Entry]]
     ``engine`` overrides the suite's own ``engine`` key.  Raises :class:`SuiteError`.
     """
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise SuiteError(f"{path}: {exc.strerror or exc}") from None
+        text = decode(read_bytes(path), str(path))
+    except (OSError, FormatError) as exc:  # "s.toml: no such file", "s.toml:1: not UTF-8 …"
+        raise SuiteError(str(exc)) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -366,3 +366,11 @@ def test_export_before_the_framework_existed_is_refused(kb):
         kb.export_document("g", 1)
     assert [a.name for a in kb.export_document("g", created).arguments] == ["x"]
     assert kb.snapshot("g", at_revision=1) == AF("", [])  # time travel reads it as empty
+
+
+def test_a_framework_name_with_a_comma_is_refused(kb):
+    """The change log joins the frameworks of an undo that spans several with commas,
+    so a comma in a name would put that framework's changes into another's history."""
+    with pytest.raises(IntegrityError, match="must not hold a comma"), kb.transaction() as tx:
+        tx.add_argument("x,y", "a")
+    assert kb.frameworks() == []

@@ -172,6 +172,8 @@ def test_learn_reports_an_output_it_cannot_write(tmp_path, option):
         res = runner.invoke(
             app, ["learn", "--methods", "aabl", "--runs", "1", "--attempts", "5", option, str(path)]
         )
-        text = " ".join(res.output.split())
+        text = " ".join(res.output.replace("│", " ").split())
         assert res.exit_code == 2, text
-        assert f"error: cannot write {path}:" in text and "Traceback" not in text
+        # a name too long is refused with the options, /proc once there is a result to write
+        assert "cannot write" in text and "Traceback" not in text
+        assert "File name too long" in text or f"error: cannot write {path}:" in text

@@ -194,6 +194,8 @@ def test_cli_train_then_see(tmp_path) -> None:
         before = len(store.transactions())
     res = runner.invoke(app, [*args[:-1], str(tmp_path / "parts.txt")])
     assert res.exit_code == 2 and "no image format '.txt'" in " ".join(res.output.split())
+    res = runner.invoke(app, [*args[:-2], "--json", str(tmp_path / ("x" * 300 + ".json"))])
+    assert res.exit_code == 2 and "File name too" in " ".join(res.output.split())
     second = tmp_path / "second-model"  # a KB holds one part recogniser (its see:aabl)
     res = runner.invoke(
         app,
@@ -244,6 +246,10 @@ def test_cli_train_then_see(tmp_path) -> None:
     assert "seewhy see-train" in res.output and "Traceback" not in res.output
     with KnowledgeBase(kb) as store:
         assert len(store.transactions()) == before
+    # a file that cannot be written once the answer is recorded: said so in one line
+    res = runner.invoke(app, ["see", mug, "--model", model, "--kb", kb, "--png", "/proc/x.png"])
+    assert res.exit_code == 2 and "error: cannot write /proc/x.png" in res.output
+    assert "Traceback" not in res.output
 
 
 def test_see_train_refuses_unknown_categories_and_an_unopenable_kb(tmp_path) -> None:

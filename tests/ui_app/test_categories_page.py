@@ -285,3 +285,17 @@ def test_a_home_of_no_user_is_a_directory_not_found(open_page, app_kb: Knowledge
     at.button(key="see_run").click().run()
     assert not at.exception
     assert "`~no-such-user-here/model` not found" in texts(at.error)
+
+
+def test_a_folder_of_other_files_or_a_file_is_no_model_to_teach(open_page, tmp_path: Path) -> None:
+    """A part segmenter's folder (or a file) typed as the model is named as such, not
+    offered as a new model (a *Teach* would be refused there anyway)."""
+    segmenter = tmp_path / "see-model"
+    segmenter.mkdir()
+    (segmenter / "parts.json").write_text('{"config": {}}')
+    at = open_page("categories")
+    for where, kind in ((segmenter, "holds other files"), (segmenter / "parts.json", "is a file")):
+        at.text_input(key="cat_model").set_value(str(where)).run()
+        assert not at.exception
+        assert f"`{where}` {kind}" in at.error[0].value
+        assert "No model in" not in texts(at.caption)

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import pandas as pd
 import pytest
 from streamlit.testing.v1 import AppTest
 
@@ -221,7 +220,7 @@ def test_history_lists_changes_and_undoes_one(open_page, app_kb: KnowledgeBase) 
         "change": "add_attack",
         "what": "c → a",
         "note": "c beats a",
-        "undone by": None,
+        "undone by": "",
     }
     assert at.selectbox(key="undo_txid").value == txid
     at.text_input(key="undo_note").set_value("mistake")
@@ -231,7 +230,7 @@ def test_history_lists_changes_and_undoes_one(open_page, app_kb: KnowledgeBase) 
     assert app_kb.transactions()[-1].undoes == txid
     undo = app_kb.transactions()[-1].txid
     rows = {r["tx"]: r["undone by"] for r in at.dataframe[0].value.to_dict("records")}
-    assert rows[txid] == undo and pd.isna(rows[undo])  # the undo itself stands
+    assert rows[txid] == str(undo) and rows[undo] == ""  # the undo itself stands
     # undoing it again is refused, by name; nothing changes
     at.selectbox(key="undo_txid").set_value(txid)
     at.button[0].click().run()
@@ -297,7 +296,13 @@ def test_regress_upload_reports_failures_and_malformed_suites(open_page) -> None
         ("bad.toml", b"[[framework]\n", "application/toml")
     ).run()
     next(b for b in at.button if b.label == "Run").click().run()
-    assert "bad.toml:1" in at.error[0].value
+    assert at.error[0].value.startswith("Suite refused: bad.toml:1")  # the upload, no temp dir
+    at.file_uploader(key="regress_upload").set_value(
+        ("binary.toml", b"\xff\xfe\x00garbage", "application/toml")
+    ).run()
+    next(b for b in at.button if b.label == "Run").click().run()
+    assert not at.exception
+    assert at.error[0].value.startswith("Suite refused: binary.toml:1: not UTF-8 text")
 
 
 # -- Facts -------------------------------------------------------------------------------
@@ -370,3 +375,29 @@ def test_no_page_draws_a_stray_string() -> None:
     ]
     assert len(list(views.glob("*.py"))) >= 7
     assert stray == []
+
+
+def test_names_are_shown_as_they_are_not_as_markdown(open_page, app_kb: KnowledgeBase) -> None:
+    """An argument named like markdown (``*b*``, a colour directive, LaTeX) is shown
+    with its characters escaped, so Streamlit draws the name itself."""
+    for name in ("*b*", ":red[r]", "$x$"):
+        with app_kb.transaction(actor="seed", source="expert") as tx:
+            tx.add_argument("demo", name)
+        at = open_page("why", {"selected_argument": name})
+        headline = (list(at.success) + list(at.error))[0].value
+        escaped = {"*b*": r"\*b\*", ":red[r]": r"\:red\[r\]", "$x$": r"\$x\$"}[name]
+        assert headline.startswith(f"**{escaped}** is "), headline
+
+
+def test_a_kb_that_cannot_be_opened_is_said_so_on_every_page(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    junk = tmp_path / "junk.db"
+    junk.write_text("not a database\n")
+    monkeypatch.setenv("SEEWHY_KB", f"sqlite:///{junk}")
+    app = Path(__file__).resolve().parents[2] / "ui" / "app" / "main.py"
+    at = AppTest.from_file(str(app), default_timeout=60).run()
+    assert not at.exception, at.exception
+    shown = at.error[0].value
+    assert "Cannot open the KB" in shown and "not an SQLite database" in shown
+    assert junk.read_text() == "not a database\n"

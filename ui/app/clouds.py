@@ -76,7 +76,8 @@ def read_path(text: str) -> Cloud | None:
     """The cloud at ``text``, or ``None`` after showing why it cannot be read."""
     path = typed_path(text)
     if not path.is_file():
-        st.error(f"Cloud file `{path}` not found.", icon=":material/broken_image:")
+        problem = "is a directory, not a cloud file" if path.is_dir() else "not found"
+        st.error(f"Cloud file `{path}` {problem}.", icon=":material/broken_image:")
         return None
     return _read(path, str(path))
 

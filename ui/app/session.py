@@ -11,6 +11,7 @@ per view and carried from one revision to the next (:func:`layout_at`).
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -50,8 +51,20 @@ def knowledge_base(url: str) -> KnowledgeBase:
 
 
 def kb() -> KnowledgeBase:
-    """The app's knowledge base."""
-    return knowledge_base(kb_url())
+    """The app's knowledge base; one that cannot be opened (a file that is no
+    database, a folder that is not there) stops the page with the reason."""
+    try:
+        return knowledge_base(kb_url())
+    except KBError as exc:
+        st.error(f"Cannot open the KB: {literal(str(exc))}", icon=":material/database:")
+        st.stop()
+
+
+def literal(text: str) -> str:
+    """``text`` shown as it is in Streamlit's markdown: names and messages may hold
+    ``*``, ``_``, `` ` ``, ``$`` (LaTeX), ``:red[…]`` (a colour directive) or
+    ``:smile:`` (an emoji); a colon before a digit or a space (``file:3: …``) stays."""
+    return re.sub(r"([\\`*_{}\[\]<>#|~$]|:(?=[A-Za-z]))", r"\\\1", text)
 
 
 @st.cache_resource(max_entries=32, show_spinner=False)
@@ -166,7 +179,8 @@ def actor() -> str:
 
 
 def flash(message: str) -> None:
-    """Show ``message`` as a success after the next rerun (see :func:`show_flash`)."""
+    """Show ``message`` (markdown: pass names through :func:`literal`) as a success
+    after the next rerun (see :func:`show_flash`)."""
     st.session_state[FLASH_KEY] = message
 
 
@@ -183,6 +197,6 @@ def refusals() -> Iterator[None]:
     try:
         yield
     except StaleRevisionError as exc:
-        st.error(f"Not saved: {exc}.", icon=":material/sync_problem:")
+        st.error(f"Not saved: {literal(str(exc))}.", icon=":material/sync_problem:")
     except (KBError, FormatError, FrameworkError, ExplanationError) as exc:
-        st.error(f"Refused: {exc}", icon=":material/block:")
+        st.error(f"Refused: {literal(str(exc))}", icon=":material/block:")

@@ -60,7 +60,16 @@ def default_model() -> str:
 def load_agent(where: Path) -> PerceptionAgent | None:
     """The agent saved in ``where``, or ``None`` after saying that there is none yet
     or why it cannot be read."""
-    if not PerceptionAgent.saved_in(where):
+    saved = PerceptionAgent.saved_in(where)
+    if where.is_file() or (not saved and where.is_dir() and any(where.iterdir())):
+        kind = "is a file" if where.is_file() else "holds other files (a part segmenter's?)"
+        st.error(
+            f"`{where}` {kind}, not a perception model: give the directory of "
+            "`seewhy perceive teach`, or a new one.",
+            icon=":material/folder_off:",
+        )
+        return None
+    if not saved:
         st.caption(
             f"No model in `{where}` yet: the first *Teach* creates it (its dictionary "
             "comes from synthetic views, which takes a few seconds)."
@@ -137,11 +146,11 @@ def teach(where: Path, label: str, clouds: list[Cloud]) -> None:
                 actor=session.actor(),
             )  # fmt: skip
     except (FileExistsError, ModelFormatError, KBError, OSError) as exc:
-        st.error(f"Not taught: {exc}", icon=":material/block:")
+        st.error(f"Not taught: {session.literal(str(exc))}", icon=":material/block:")
         return
     n = agent.learner.views[label]
-    names = ", ".join(f"`{c.name}`" for c in clouds)
-    session.flash(f"Taught {label} with {names}: its model has {n} view(s) now.")
+    names = ", ".join(f"`{c.name}`" for c in clouds)  # a code span shows a name as it is
+    session.flash(f"Taught {session.literal(label)} with {names}: its model has {n} view(s) now.")
     st.rerun()
 
 
@@ -167,14 +176,14 @@ def forget(where: Path, label: str) -> None:
     try:
         views = PerceptionAgent.forget_saved(where, label, session.kb(), session.actor())
     except KeyError as exc:
-        st.error(f"Not forgotten: {exc.args[0]}", icon=":material/block:")
+        st.error(f"Not forgotten: {session.literal(exc.args[0])}", icon=":material/block:")
         return
     except (FileNotFoundError, ModelFormatError, KBError, OSError) as exc:
-        st.error(f"Not forgotten: {exc}", icon=":material/block:")
+        st.error(f"Not forgotten: {session.literal(str(exc))}", icon=":material/block:")
         return
     session.flash(
-        f"Forgot {label} ({views} view(s) taught). The answers recorded for objects stay "
-        "in the KB (Facts page); *Bring back* below undoes this."
+        f"Forgot {session.literal(label)} ({views} view(s) taught). The answers recorded for "
+        "objects stay in the KB (Facts page); *Bring back* below undoes this."
     )
     st.rerun()
 
@@ -192,9 +201,8 @@ def forget_section(where: Path, agent: PerceptionAgent) -> None:
             back = st.selectbox("Forgotten category", list(dropped), index=None, key="cat_back")
             if st.button("Bring back", key="cat_back_button", disabled=back is None):
                 txid = dropped[back]
-                undo_change(
-                    txid, f"bring back {back}", f"Brought {back} back: transaction {txid} undone."
-                )
+                done = f"Brought {session.literal(back)} back: transaction {txid} undone."
+                undo_change(txid, f"bring back {back}", done)
 
 
 def changes_section(where: Path) -> None:
@@ -243,7 +251,7 @@ def undo_change(txid: int, note: str, done: str) -> None:
     try:
         undo(session.kb(), txid, actor=session.actor(), note=note, source="expert")
     except (ModelFormatError, KBError, OSError) as exc:
-        st.error(f"Not undone: {exc}", icon=":material/block:")
+        st.error(f"Not undone: {session.literal(str(exc))}", icon=":material/block:")
         return
     session.flash(done)
     st.rerun()

@@ -51,7 +51,7 @@ def _upload() -> None:
         txid = session.kb().import_document(doc, name, actor=session.actor(), note=note or None)
         session.flash(
             f"Imported {len(doc.arguments)} arguments and {len(doc.relations)} relations "
-            f"into {name!r} (transaction {txid})."
+            f"into {session.literal(repr(name))} (transaction {txid})."
         )
         session.select_framework(name)
         st.rerun()

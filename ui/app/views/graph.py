@@ -78,8 +78,8 @@ def render() -> None:
         record = records[selected]
         rule = graph_view.rule_text(record)
         st.markdown(
-            f"**Selected:** `{selected}` ({record.display})"
-            + (f" — {rule}" if rule else "")
+            f"**Selected:** {session.literal(selected)} ({session.literal(record.display)})"
+            + (f" — {session.literal(rule)}" if rule else "")
             + f" · source {record.source} · "
             f"status **{status[selected]}** under {semantics}. Ask why on the Why page."
         )

@@ -46,7 +46,7 @@ def render() -> None:
                 "change": e.op,
                 "what": _what(e),
                 "note": transactions[e.txid].note or "",
-                "undone by": undone.get(e.txid),
+                "undone by": str(undone[e.txid]) if e.txid in undone else "",  # not a float
             }
             for e in entries
         ],

@@ -72,7 +72,8 @@ def _form(action: str, fw: AF, relations: list[tuple[str, str, str]]) -> Change 
 def _show_pending(pending: Preview, note: str) -> None:
     """The previewed change with its effect, and the buttons to commit or discard it."""
     st.subheader("Pending change")
-    st.markdown(f"**{pending.change.describe()}** · checked against revision {pending.revision}")
+    described = session.literal(pending.change.describe())
+    st.markdown(f"**{described}** · checked against revision {pending.revision}")
     if pending.effects:
         st.table(
             [
@@ -87,9 +88,12 @@ def _show_pending(pending: Preview, note: str) -> None:
         del st.session_state[PENDING_KEY]
         with session.refusals():
             txid = commit(pending, session.kb(), actor=session.actor(), note=note)
-            moved = ", ".join(f"{e.argument}: {e.before} → {e.after}" for e in pending.effects)
+            moved = ", ".join(
+                f"{session.literal(e.argument)}: {e.before or '—'} → {e.after or '—'}"
+                for e in pending.effects
+            )
             session.flash(
-                f"Committed transaction {txid}: {pending.change.describe()}. "
+                f"Committed transaction {txid}: {session.literal(pending.change.describe())}. "
                 + (f"Status changes: {moved}." if moved else "No status changes.")
             )
             st.rerun()

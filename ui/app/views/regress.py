@@ -9,6 +9,7 @@ from pathlib import Path
 
 import streamlit as st
 
+from ui.app.session import literal
 from ui.iccma import ENGINES
 from ui.regress import Report, SuiteError, run_suite
 
@@ -22,11 +23,14 @@ def suites_dir() -> Path:
     return Path(os.environ.get(SUITES_ENV) or DEFAULT_SUITES)
 
 
-def _run(path: Path, engine: str | None) -> Report | None:
+def _run(path: Path, engine: str | None, hidden: str = "") -> Report | None:
+    """The suite's report, or ``None`` with the refusal shown (``hidden``: the folder
+    an uploaded suite was put in, left out of the message, which names the upload)."""
     try:
         return run_suite(path, engine)
     except SuiteError as exc:
-        st.error(f"Suite refused: {exc}", icon=":material/block:")
+        message = str(exc).replace(hidden, "") if hidden else str(exc)
+        st.error(f"Suite refused: {literal(message)}", icon=":material/block:")
         return None
 
 
@@ -77,7 +81,7 @@ def render() -> None:
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / upload.name
             path.write_bytes(upload.getvalue())
-            report = _run(path, override)
+            report = _run(path, override, hidden=f"{tmp}{os.sep}")
         if report is not None:
             _show(report)
 

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import re
 from pathlib import Path
 
 import streamlit as st
@@ -62,7 +61,8 @@ def load_recogniser(model: str) -> Recogniser | None:
     where = typed_path(model)
     header = where / "parts.json"
     if not where.is_dir():
-        st.error(f"Model directory `{where}` not found.", icon=":material/folder_off:")
+        problem = "is a file, not a model directory" if where.exists() else "not found"
+        st.error(f"Model directory `{where}` {problem}.", icon=":material/folder_off:")
         return None
     if not header.is_file():
         st.error(
@@ -85,11 +85,6 @@ def load_recogniser(model: str) -> Recogniser | None:
     return None
 
 
-def _escape(text: str) -> str:
-    """``text`` shown literally in markdown (argument names may hold ``_`` or ``*``)."""
-    return re.sub(r"([\\`*_{}\[\]<>#|~])", r"\\\1", text)
-
-
 def show(cloud: Cloud, object_id: str, seen: Seen) -> None:
     """The answer: category, explanation, part facts, scores and the picture."""
     if seen.category is None:
@@ -97,7 +92,7 @@ def show(cloud: Cloud, object_id: str, seen: Seen) -> None:
     else:
         st.success(f"`{object_id}` is a **{seen.category}**.", icon=":material/visibility:")
     st.subheader("Why")
-    st.markdown(_escape(seen.text))
+    st.markdown(session.literal(seen.text))
     source = "the file's own" if cloud.normals is not None else "estimated (the file has none)"
     st.caption(f"Surface normals: {source}.")
     left, right = st.columns([3, 2])

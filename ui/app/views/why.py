@@ -38,11 +38,12 @@ def render() -> None:
     mode = c3.radio("Mode", sorted(MODES), horizontal=True, key="why_mode")
     rule = graph_view.rule_text(records[argument])
     if rule:
-        st.markdown(f"**Rule** ({records[argument].source}): {rule}")
+        st.markdown(f"**Rule** ({records[argument].source}): {session.literal(rule)}")
     with session.refusals():
         explanation = session.explanation_at(framework, revision, argument, semantics, mode)
         verdict = "accepted" if explanation.accepted else "not accepted"
-        headline = f"**{argument}** is {verdict} ({mode}, {semantics}): {explanation.kind}"
+        name = session.literal(argument)
+        headline = f"**{name}** is {verdict} ({mode}, {semantics}): {explanation.kind}"
         (st.success if explanation.accepted else st.error)(headline)
         left, right = st.columns(2)
         left.code(explanation.to_text(), language=None)
