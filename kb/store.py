@@ -232,6 +232,16 @@ def check_framework_name(name: object) -> None:
         raise IntegrityError(f"framework name must not hold a comma: {name!r}")
 
 
+def check_argument(framework: object, name: object, weight: float | None, source: str) -> None:
+    """Refuse, as :meth:`Transaction.add_argument` does, an argument whose name,
+    framework name, weight or source is wrong in itself (:class:`IntegrityError`): for
+    callers that check before they open (and so perhaps create) a KB."""
+    _check_source(source)
+    _check_name(name)
+    _check_weight(weight)
+    check_framework_name(framework)
+
+
 class Transaction:
     """The write operations of one KB transaction; obtain via ``KnowledgeBase.transaction``."""
 

@@ -16,7 +16,7 @@ from rich.text import Text
 
 from kb import formats
 from kb.errors import KBError
-from kb.store import KnowledgeBase, check_framework_name
+from kb.store import KnowledgeBase, check_argument, check_framework_name
 from perception.io_checks import CloudFormatError
 from perception.model_files import ModelFormatError
 from reasoning.framework import FrameworkError
@@ -222,6 +222,8 @@ def add_argument(
     expected_revision: Revision = None,
 ) -> None:
     """Add an argument (the framework is created on first use)."""
+    with user_errors():
+        check_argument(framework, name, weight, source)  # before a new KB file is made
     with user_errors(), open_kb(kb, create=True) as store:
         txid = store.add_argument(
             framework, name, label=label, premises=tuple(premise or ()), conclusion=conclusion,

@@ -304,6 +304,15 @@ def test_non_finite_weights_are_refused(kb_url, weight):
     assert KnowledgeBase(kb_url).transactions() == before
 
 
+def test_a_refused_first_argument_makes_no_kb(tmp_path):
+    """kb add argument makes the KB, but not for an argument it refuses anyway."""
+    url = f"sqlite:///{tmp_path / 'new.db'}"
+    for args in (("a", "--weight", "nan"), ("x", "-F", ""), ("y", "-F", "a,b"), (" ",)):
+        result = kb_cmd(url, "add", "argument", *args)
+        assert result.exit_code == 2 and "error:" in _one_line_error(result)
+        assert not (tmp_path / "new.db").exists()
+
+
 def test_history_shows_each_change_source_and_note(kb_url, tmp_path):
     src = tmp_path / "fig21.apx"
     src.write_text(FIG21)
