@@ -264,15 +264,23 @@ class Entry:
     name: str
     load: Callable[[], AF]
     facts: tuple[Fact, ...]
+    where: str
+    """``file:line`` of the framework's name, where a framework that cannot be built
+    (an attack naming an unknown argument) is reported."""
+
+
+def _where(path: Path, text: str, needle: str | None) -> str:
+    """``path:line`` of the first line of ``text`` that mentions ``needle``, else ``path``."""
+    if needle:
+        for number, line in enumerate(text.splitlines(), 1):
+            if needle in line:
+                return f"{path}:{number}"
+    return str(path)
 
 
 def _located(path: Path, text: str, needle: str | None, message: str) -> SuiteError:
     """A :class:`SuiteError` at the first line of ``text`` that mentions ``needle``."""
-    if needle:
-        for number, line in enumerate(text.splitlines(), 1):
-            if needle in line:
-                return SuiteError(f"{path}:{number}: {message}")
-    return SuiteError(f"{path}: {message}")
+    return SuiteError(f"{_where(path, text, needle)}: {message}")
 
 
 _TABLE_HEADER = re.compile(r"\s*\[\[\s*framework\s*\]\]\s*(#.*)?")
@@ -416,7 +424,7 @@ def _entry(path: Path, text: str, index: int, table: dict[str, Any], engine: str
             facts.append(parse_fact(raw, engine))
         except ValueError as exc:
             raise _located(path, text, raw, f"{name}: {raw!r}: {exc}") from None
-    return Entry(name, load, tuple(facts))
+    return Entry(name, load, tuple(facts), _where(path, text, anchor))
 
 
 def run_suite(path: Path, engine: str | None = None) -> Report:
@@ -427,7 +435,7 @@ def run_suite(path: Path, engine: str | None = None) -> Report:
         try:
             fw = entry.load()
         except (FormatError, FrameworkError, KBError, OSError) as exc:
-            raise SuiteError(f"{path}: framework {entry.name!r}: {exc}") from None
+            raise SuiteError(f"{entry.where}: framework {entry.name!r}: {exc}") from None
         for fact in entry.facts:
             holds, observed = fact.check(fw)
             outcomes.append(Outcome(entry.name, fact.text, holds, observed))
