@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from kb.errors import NotFoundError
 from perception import model_files
 from perception.bow import Dictionary, build_dictionary
 from perception.features import (
@@ -46,6 +47,8 @@ MODEL_FACTS = ("local_hdp_model", "taught_views")
 #: the summary of its keypoint evidence (JSON, :meth:`WordEvidence.to_dict`).
 LIKE_CATEGORY, LOCAL_HDP_BOUNDS = "like_category", "local_hdp_bounds"
 LOCAL_HDP_EVIDENCE = "local_hdp_evidence"
+#: In the directory of an agent saved with a KB: its categories' facts are in one.
+KB_MARKER = "kb.json"
 
 
 def _model_facts(
@@ -59,6 +62,26 @@ def _model_facts(
             MODEL_FACTS, (str(directory / name), str(views[label])), strict=True
         )
     }
+
+
+def _check_kb(kb, directory: Path) -> None:
+    """Refuse to teach or forget through ``kb`` the agent saved in ``directory`` with
+    a KB before (:data:`KB_MARKER`) when ``kb`` names none of its blobs, live or
+    retracted, here or (a model moved here) by name elsewhere: its facts are in another
+    KB, and changing it here would split them over two (:class:`kb.errors.NotFoundError`).
+    An agent saved without a KB is taken into this one (:func:`_record_earlier`); a new
+    agent saved over a directory (``seewhy demo``) replaces what was there."""
+    if not (directory / KB_MARKER).is_file():
+        return
+    files = {path.name for path in directory.iterdir()}
+    for fact in kb.facts(predicate=MODEL_FACTS[0], retracted=True):
+        blob = Path(fact["object"])
+        if blob.parent == directory or blob.name in files:
+            return
+    raise NotFoundError(
+        f"the model in {directory} was saved with another KB: this one holds none of its "
+        "facts; give the --kb it was saved with"
+    )
 
 
 def _record_earlier(kb, directory: Path, actor: str | None) -> None:
@@ -245,6 +268,7 @@ class PerceptionAgent:
         (:class:`FileExistsError`), so that nothing else is ever replaced."""
         directory = Path(directory).resolve()
         self.check_target(directory)
+        marked = (directory / KB_MARKER).is_file()
         if kb is not None:
             _record_earlier(kb, directory, actor)
         named = named_blobs(kb, directory, MODEL_FACTS[0]) if kb is not None else []
@@ -252,6 +276,8 @@ class PerceptionAgent:
             names = self.learner.save(staging)
             np.save(staging / "dictionary.npy", self.dictionary.words)
             (staging / "descriptor.json").write_text(json.dumps(asdict(self.config)))
+            if kb is not None or marked:
+                (staging / KB_MARKER).write_text('{"facts": "in the KB it was saved with"}\n')
         if kb is None:
             return
         blobs = {label: path.name for label, path in names.items()}
@@ -283,7 +309,12 @@ class PerceptionAgent:
             raise ValueError("the label must not be empty")
         cls.check_target(directory)
         with cls.updating(directory):
-            agent = cls.load(directory) if cls.saved_in(directory) else cls.new(dictionary())
+            if cls.saved_in(directory):
+                if kb is not None:
+                    _check_kb(kb, Path(directory).resolve())
+                agent = cls.load(directory)
+            else:
+                agent = cls.new(dictionary())
             for points, normals in views:
                 agent.teach(points, label, normals)
             agent.save(directory, kb, actor)
@@ -301,6 +332,8 @@ class PerceptionAgent:
         if not cls.saved_in(directory):
             raise FileNotFoundError(f"no perception model in {directory}")
         with cls.updating(directory):
+            if kb is not None:
+                _check_kb(kb, Path(directory).resolve())
             agent = cls.load(directory)
             views = agent.learner.forget(label)
             agent.save(directory, kb, actor)

@@ -550,3 +550,31 @@ def test_perceive_ask_keeps_clouds_of_one_name_apart_in_the_kb(tmp_path, good_di
     twice = runner.invoke(app, ["perceive", "ask", clouds[0], clouds[0], "--model", str(model),
                                 "--kb", kb_url])  # fmt: skip
     assert twice.exit_code == 0, twice.output  # one file twice: one object
+
+
+def test_a_taught_model_is_not_changed_through_another_kb(tmp_path, good_dir):
+    """Its facts are in the KB it was taught with: teaching or forgetting it through
+    another KB would split them over two. Refused, and nothing changes; moved to
+    another folder, it is still taught through its own KB."""
+    kb_url, model = f"sqlite:///{tmp_path / 'kb.db'}", tmp_path / "model"
+    options = ["--dictionary-size", "20"]
+    for label in ("bowl", "vase"):
+        res = runner.invoke(app, ["perceive", "teach", label, str(good_dir / f"{label}.pcd")]
+                            + ["--model", str(model), "--kb", kb_url, *options])  # fmt: skip
+        assert res.exit_code == 0, res.output
+    other = f"sqlite:///{tmp_path / 'other.db'}"
+    KnowledgeBase(other).close()
+    saved = {p.name: p.read_bytes() for p in model.iterdir()}
+    plate = str(good_dir / "plate.pcd")
+    for command in (["teach", "plate", plate, *options], ["forget", "bowl"]):
+        res = runner.invoke(app, ["perceive", *command, "--model", str(model), "--kb", other])
+        text = " ".join(res.output.split())
+        assert res.exit_code == 2 and "was saved with another KB" in text, (command, text)
+    assert {p.name: p.read_bytes() for p in model.iterdir()} == saved
+    with KnowledgeBase(other) as kb:
+        assert kb.facts() == [] and kb.transactions() == []
+    moved = tmp_path / "moved"
+    model.rename(moved)
+    res = runner.invoke(app, ["perceive", "teach", "plate", plate, "--model", str(moved)]
+                        + ["--kb", kb_url, *options])  # fmt: skip
+    assert res.exit_code == 0, res.output
