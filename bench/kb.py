@@ -31,7 +31,7 @@ _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from kb.formats.document import Document  # noqa: E402
-from kb.pgserver import PostgresServer, find_bindir  # noqa: E402
+from kb.pgserver import PostgresServer, chosen_backends, find_bindir  # noqa: E402
 from kb.store import KnowledgeBase  # noqa: E402
 from reasoning import AF  # noqa: E402
 
@@ -60,13 +60,27 @@ def measure(url: str, af: AF) -> dict[str, float]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--sizes", default="10000,100000,1000000")
-    parser.add_argument("--backends", default="sqlite,postgresql")
+    parser.add_argument(
+        "--sizes",
+        default="10000,100000,1000000",
+        help="comma-separated numbers of arguments (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--backends",
+        default="sqlite,postgresql",
+        help="comma-separated, of sqlite, postgresql (default: %(default)s)",
+    )
     parser.add_argument("--json", type=Path)
     opts = parser.parse_args()
-    sizes = [int(n) for n in opts.sizes.split(",")]
+    try:
+        sizes = [int(n) for n in opts.sizes.split(",")]
+        backends = chosen_backends(opts.backends)
+    except ValueError as exc:
+        parser.error(str(exc))
+    if min(sizes) < 1:
+        parser.error("--sizes: every size must be 1 or more")
     server = None
-    if "postgresql" in opts.backends and (bindir := find_bindir()) is not None:
+    if "postgresql" in backends and (bindir := find_bindir()) is not None:
         server = PostgresServer(bindir).start()
     results: dict[str, dict[str, float]] = {}
     try:

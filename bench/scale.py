@@ -44,7 +44,7 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 from kb import formats  # noqa: E402
 from kb.formats import iccma  # noqa: E402
-from kb.pgserver import PostgresServer, find_bindir  # noqa: E402
+from kb.pgserver import PostgresServer, chosen_backends, find_bindir  # noqa: E402
 from kb.store import KnowledgeBase  # noqa: E402
 from reasoning import AF, grounded  # noqa: E402
 
@@ -136,11 +136,25 @@ def table(results: dict[str, dict[str, dict[str, float]]], n: int) -> Table:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--arguments", type=int, default=1_000_000)
-    parser.add_argument("--backends", default="sqlite,postgresql")
+    parser.add_argument(
+        "--arguments",
+        type=int,
+        default=1_000_000,
+        help="arguments of the framework (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--backends",
+        default="sqlite,postgresql",
+        help="comma-separated, of sqlite, postgresql (default: %(default)s)",
+    )
     parser.add_argument("--json", type=Path)
     opts = parser.parse_args()
-    backends = opts.backends.split(",")
+    try:
+        backends = chosen_backends(opts.backends)
+    except ValueError as exc:
+        parser.error(str(exc))
+    if opts.arguments < 1:
+        parser.error("--arguments must be 1 or more")
     results: dict[str, dict[str, dict[str, float]]] = {}
     with tempfile.TemporaryDirectory(prefix="seewhy-scale-") as tmp:
         source, out = Path(tmp) / "big.af", Path(tmp) / "export.af"

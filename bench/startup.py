@@ -51,6 +51,8 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--json", help="write {command: {seconds, ratio}} to this file")
     args = ap.parse_args()
+    if args.rounds < 1:
+        ap.error("--rounds must be 1 or more")
     with tempfile.TemporaryDirectory() as tmp:
         kb_url = f"sqlite:///{Path(tmp) / 'kb.db'}"
         init = [sys.executable, "-m", "ui.cli", "kb", "init", "--kb", kb_url]

@@ -22,6 +22,22 @@ from pathlib import Path
 SERVER_USER = "postgres"
 
 
+BACKENDS = ("sqlite", "postgresql")
+"""The KB backends a benchmark can measure."""
+
+
+def chosen_backends(text: str) -> list[str]:
+    """The comma-separated backends of a benchmark's ``--backends``; one that is not
+    among :data:`BACKENDS` is a ``ValueError`` naming them (no backend is skipped
+    silently)."""
+    chosen = [b.strip() for b in text.split(",") if b.strip()]
+    unknown = [b for b in chosen if b not in BACKENDS]
+    if unknown or not chosen:
+        raise ValueError(f"--backends: {', '.join(unknown) or 'none given'}; "
+                         f"choose from {', '.join(BACKENDS)}")  # fmt: skip
+    return chosen
+
+
 def find_bindir() -> Path | None:
     """The newest installed PostgreSQL server's ``bin`` directory, or None."""
     candidates = sorted(

@@ -18,6 +18,7 @@ import functools
 import getpass
 import json
 import math
+import numbers
 import os
 import sqlite3
 from collections.abc import Iterable, Iterator, Sequence
@@ -57,7 +58,7 @@ from kb.formats.document import (
     RelationRecord,
 )
 from kb.migrations import current_version, migrate
-from reasoning.framework import AF, BAF
+from reasoning.framework import AF, BAF, check_framework
 
 SUMMARY_LIMIT = 100  # names listed in one summarised change-log entry
 ARG_COLUMNS = (
@@ -221,6 +222,47 @@ def _check_name(name: object, what: str = "argument name") -> None:
         raise IntegrityError(f"{what} must be a non-empty string")
 
 
+def _check_int(value: object, what: str, error: type[KBError] = IntegrityError) -> None:
+    """Refuse (``error``) a ``value`` that is not an int (a bool is not one) before it
+    reaches SQL."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise error(f"{what} must be an int, not {type(value).__name__}")
+
+
+def _check_limit(limit: object) -> None:
+    """Refuse a history ``limit`` that is not None or an int >= 0."""
+    if limit is None:
+        return
+    _check_int(limit, "limit")
+    if limit < 0:  # type: ignore[operator]
+        raise IntegrityError(f"limit must not be negative, not {limit}")
+
+
+def _check_fact(subject: object, predicate: object, obj: object, confidence: object) -> None:
+    """Refuse a fact whose subject, predicate or object is not a non-empty string, or
+    whose confidence (a share or probability) is not a finite number in [0, 1] or None."""
+    for value, what in ((subject, "subject"), (predicate, "predicate"), (obj, "object")):
+        _check_name(value, f"fact {what}")
+    if confidence is None:
+        return
+    if isinstance(confidence, bool):
+        raise IntegrityError(f"fact confidence must be a number, not {confidence!r}")
+    _check_weight(confidence, "fact confidence")  # type: ignore[arg-type]
+    if not 0 <= confidence <= 1:  # type: ignore[operator]
+        raise IntegrityError(f"fact confidence must be in [0, 1], not {confidence!r}")
+
+
+def _check_premises(premises: object, label: object) -> None:
+    """Refuse premises that are a bare str (its letters are no premises) or not a
+    sequence of strings, and a label that is neither a string nor None."""
+    if isinstance(premises, str):
+        raise IntegrityError("premises must be a sequence of strings, not a str")
+    if not isinstance(premises, Iterable) or not all(isinstance(p, str) for p in premises):
+        raise IntegrityError("premises must be a sequence of strings")
+    if label is not None and not isinstance(label, str):
+        raise IntegrityError(f"label must be a string, not {type(label).__name__}")
+
+
 def check_framework_name(name: object) -> None:
     """Refuse a framework name that is not a non-empty string, or that holds a comma
     (:class:`IntegrityError`), as creating a framework does: for callers that check
@@ -357,6 +399,7 @@ class Transaction:
         _check_source(source)
         _check_name(name)
         _check_weight(weight)
+        _check_premises(premises, label)
         fid = self.framework_id(framework, create=create_framework)
         if self._live_argument(fid, name) is not None:
             raise DuplicateError(f"argument {name!r} already exists in framework {framework!r}")
@@ -497,6 +540,7 @@ class Transaction:
     ) -> int:
         """Record a fact ``(subject, predicate, object)``; returns its id."""
         _check_source(provenance)
+        _check_fact(subject, predicate, obj, confidence)
         fid = None if framework is None else self.framework_id(framework, create=True)
         values = {
             "subject": subject,
@@ -609,6 +653,7 @@ class Transaction:
         framework's index arrays.  Every argument of ``fw`` must be new to the
         framework (not live in it).  Returns ``(arguments, relations)`` inserted.
         """
+        check_framework(fw)
         _check_source(source)
         fid = self.framework_id(framework, create=True)
         _, keys = self._import_keys(fid, fw.names)
@@ -665,6 +710,7 @@ class Transaction:
         (with the live relations that touch a retracted argument), what it
         retracted is restored as fresh copies.  Set-based, so undoing a
         million-row import is a few statements.  Returns a summary."""
+        _check_int(txid, "transaction id", NotFoundError)
         known = self.conn.execute(
             select(s.transactions.c.txid).where(s.transactions.c.txid == txid)
         ).one_or_none()
@@ -1097,6 +1143,7 @@ class KnowledgeBase:
     def import_framework(self, fw: AF, framework: str, **meta: Any) -> int:
         """Bulk-import an AF/BAF value in one transaction (the fast path for large
         frameworks, e.g. from :func:`kb.formats.read_framework`); returns the txid."""
+        check_framework(fw)  # before a transaction is opened for it
         meta.setdefault("source", "import")
         return self._write(
             "import_framework", (fw, framework), {"source": meta["source"]}, framework=framework,
@@ -1105,6 +1152,7 @@ class KnowledgeBase:
 
     def undo(self, txid: int, **meta: Any) -> int:
         """Undo transaction ``txid`` by applying its inverse in a new transaction."""
+        _check_int(txid, "transaction id", NotFoundError)  # before it is logged as undone
         return self._write("undo", (txid,), {}, **meta)
 
     # -- reading -----------------------------------------------------------------
@@ -1167,6 +1215,7 @@ class KnowledgeBase:
         state "at" a transaction that does not exist would silently give another."""
         if at_revision is None:
             return
+        _check_int(at_revision, "revision", NotFoundError)
         latest = conn.execute(select(func.max(s.transactions.c.txid))).scalar() or 0
         if not 0 <= at_revision <= latest:
             raise NotFoundError(f"no revision {at_revision}: this KB's revisions are 0 to {latest}")
@@ -1322,6 +1371,7 @@ class KnowledgeBase:
 
         An undo spanning several frameworks is logged once with their names joined
         by commas; it belongs to the history of each of them."""
+        _check_limit(limit)
         c = s.changes.c
         query = _with_transaction(select(s.changes)).order_by(c.seq.desc())
         if framework is not None:
@@ -1335,7 +1385,7 @@ class KnowledgeBase:
         entries = [_change(row) for row in reversed(rows)]
         if framework is not None:
             entries = [e for e in entries if framework in (e.framework or "").split(",")]
-        return entries if limit is None else entries[-limit:]
+        return entries if limit is None else entries[-limit:] if limit else []
 
     def changes_since(self, seq: int) -> list[Change]:
         """Every change-log entry with sequence number greater than ``seq``."""

@@ -22,7 +22,7 @@ from typing import Literal
 from reasoning import bipolar, native
 from reasoning.asp import engine as asp
 from reasoning.engine import Engine
-from reasoning.framework import AF
+from reasoning.framework import AF, check_framework
 from reasoning.semantics import (
     CrosscheckError,
     UnknownArgumentError,
@@ -72,6 +72,7 @@ def _find(
     exclude: Extension = frozenset(),
 ) -> Extension | None:
     """``Engine.find_extension`` on the chosen engine(s), cross-checked for ``both``."""
+    check_framework(fw)
     check_semantics(semantics)
     engines = _engines(engine)
     found = [e.find_extension(fw, semantics, include, exclude) for e in engines]
@@ -88,6 +89,7 @@ def _find(
 
 def extensions(fw: AF, semantics: str, engine: EngineName = "native") -> list[Extension]:
     """All ``semantics``-extensions of ``fw`` (task EE), sorted deterministically."""
+    check_framework(fw)
     bipolar = _bipolar(semantics)
     if bipolar is not None:
         return _sorted(bipolar.bipolar_extensions(fw, semantics, engine))
@@ -130,6 +132,7 @@ def acceptance(
     (DC) or for a counter-example without it (DS).  With no extensions at all
     (ST only) every argument is skeptically accepted, as in ICCMA.
     """
+    check_framework(fw)
     if argument not in fw:
         raise UnknownArgumentError(f"argument {argument!r} is not in the framework")
     if mode not in ("credulous", "skeptical"):
@@ -159,4 +162,5 @@ def accepted(
 
 def grounded(fw: AF) -> Extension:
     """The grounded extension by the native linear-time propagation (fast path)."""
+    check_framework(fw)
     return native.grounded(fw)

@@ -53,7 +53,7 @@ class AF:
     """
 
     def __init__(self, arguments: Iterable[str], attacks: Iterable[Edge] = ()) -> None:
-        names = tuple(str(a) for a in arguments)
+        names = _argument_names(arguments)
         index = _index_of(names)
         src, dst = _edges_to_indices(attacks, index, "attack")
         self._init(names, src, dst)
@@ -228,6 +228,37 @@ class BAF(AF):
         return g
 
 
+def check_framework(fw: object) -> None:
+    """Refuse (:class:`FrameworkError`) a value that is not an :class:`AF` or :class:`BAF`."""
+    if not isinstance(fw, AF):
+        raise FrameworkError(f"an AF or BAF is expected, not {type(fw).__name__}")
+
+
+def _argument_names(arguments: object) -> tuple[str, ...]:
+    """The argument names of a constructor call, refused (:class:`FrameworkError`)
+    unless ``arguments`` is an iterable of strings (a str is one of one-letter names,
+    the shorthand ``AF("abc", …)``)."""
+    if not isinstance(arguments, Iterable):
+        raise FrameworkError(
+            f"arguments must be an iterable of names, not {type(arguments).__name__}"
+        )
+    names = tuple(arguments)
+    for a in names:
+        if not isinstance(a, str):
+            raise FrameworkError(f"argument names must be strings, not {type(a).__name__}")
+    return names
+
+
+def _pair(edge: object, kind: str) -> tuple[object, object]:
+    """``edge`` as an ``(a, b)`` pair, refused (:class:`FrameworkError`) otherwise."""
+    if isinstance(edge, str) or not isinstance(edge, Iterable):
+        raise FrameworkError(f"{kind}s must be pairs of names, not {edge!r}")
+    pair = tuple(edge)
+    if len(pair) != 2:
+        raise FrameworkError(f"{kind}s must be pairs of names, not {edge!r}")
+    return pair[0], pair[1]
+
+
 def _index_of(names: tuple[str, ...]) -> dict[str, int]:
     index = {a: i for i, a in enumerate(names)}
     if len(index) != len(names):
@@ -240,10 +271,12 @@ def _index_of(names: tuple[str, ...]) -> dict[str, int]:
 def _edges_to_indices(
     edges: Iterable[Edge], index: Mapping[str, int], kind: str
 ) -> tuple[np.ndarray, np.ndarray]:
+    if isinstance(edges, str) or not isinstance(edges, Iterable):
+        raise FrameworkError(f"{kind}s must be an iterable of pairs, not {type(edges).__name__}")
     src: list[int] = []
     dst: list[int] = []
     for edge in edges:
-        a, b = edge
+        a, b = _pair(edge, kind)
         try:
             src.append(index[str(a)])
             dst.append(index[str(b)])

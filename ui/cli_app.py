@@ -8,7 +8,9 @@ stopping it stops the app.
 
 from __future__ import annotations
 
+import errno
 import os
+import socket
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -36,6 +38,19 @@ def streamlit_command(port: int, address: str, headless: bool) -> list[str]:
     ]
 
 
+def require_free_port(address: str, port: int) -> None:
+    """Refuse a port that something already listens on at ``address`` (Streamlit would
+    log it and exit 1), or an address this machine does not have, before starting."""
+    try:
+        with socket.socket(socket.AF_INET6 if ":" in address else socket.AF_INET) as probe:
+            probe.bind((address, port))
+    except OverflowError:
+        raise typer.BadParameter(f"no port {port} (0 to 65535)", param_hint="--port") from None
+    except OSError as exc:
+        problem = "in use" if exc.errno == errno.EADDRINUSE else (exc.strerror or str(exc))
+        raise typer.BadParameter(f"{address}:{port}: {problem}", param_hint="--port") from None
+
+
 def ui(
     kb: KbUrl = None,
     port: Annotated[int, typer.Option(help="Port to serve the app on.")] = 8501,
@@ -49,6 +64,7 @@ def ui(
     """Start the expert app on the KB.
 
     Pages: Graph, Why, Inject, History, Export, Regress, See, Categories, Facts."""
+    require_free_port(address, port)
     with user_errors(), open_kb(kb, create=True) as store:
         url = store.url
     env = {**os.environ, "SEEWHY_KB": url}

@@ -5,11 +5,12 @@ from __future__ import annotations
 import pytest
 
 from kb import formats
-from kb.errors import IntegrityError, UnavailableError
+from kb.errors import IntegrityError, NotFoundError, UnavailableError
 from kb.formats import FormatError
 from kb.formats.document import ArgumentRecord, Document, RelationRecord
 from kb.store import KnowledgeBase
 from reasoning import AF, grounded
+from reasoning.framework import FrameworkError
 
 ODD_NAMES = [
     'say "hi"', "it's", "back\\slash", "two words", "ünïcödé ∀x", "🙂", "tab\there",
@@ -118,3 +119,81 @@ def test_a_kb_that_cannot_be_opened_is_named_without_its_password(url, shown, re
     message = str(caught.value)
     assert message.startswith(f"cannot open the KB {shown}: ") and reason in message
     assert "secret" not in message
+
+
+@pytest.mark.parametrize(
+    ("args", "opts", "message"),
+    [
+        ((None, "p", "o"), {}, "fact subject must be a non-empty string"),
+        (("s", "", "o"), {}, "fact predicate must be a non-empty string"),
+        (("s", "p", 3), {}, "fact object must be a non-empty string"),
+        (("s", "p", "o"), {"confidence": "high"}, "fact confidence must be a number"),
+        (("s", "p", "o"), {"confidence": True}, "fact confidence must be a number"),
+        (("s", "p", "o"), {"confidence": float("nan")}, "fact confidence must be finite"),
+        (("s", "p", "o"), {"confidence": 5.0}, r"fact confidence must be in \[0, 1\]"),
+        (("s", "p", "o"), {"confidence": -0.1}, r"fact confidence must be in \[0, 1\]"),
+    ],
+)
+def test_unusable_facts_are_refused_before_any_sql(kb, args, opts, message):
+    with pytest.raises(IntegrityError, match=message):
+        kb.add_fact(*args, **opts)
+    with pytest.raises(IntegrityError, match=message), kb.transaction() as tx:
+        tx.add_fact(*args, **opts)
+    assert kb.facts() == []
+
+
+def test_facts_at_the_edges_of_what_is_usable_are_stored(kb):
+    kb.add_fact("s", "p", "1", confidence=0)
+    kb.add_fact("s", "p", '{"mug": 0.5}', confidence=1)
+    kb.add_fact("s", "p", "o", confidence=None)
+    assert [f["confidence"] for f in kb.facts()] == [0, 1, None]
+
+
+@pytest.mark.parametrize("txid", [True, "1", 1.0, None])
+def test_a_transaction_id_that_is_no_int_is_refused_before_any_sql(kb, txid):
+    kb.add_argument("f", "a")
+    with pytest.raises(NotFoundError, match="transaction id must be an int"):
+        kb.undo(txid)
+    assert len(kb.transactions()) == 1
+
+
+@pytest.mark.parametrize("revision", [True, "1", 1.0])
+def test_a_revision_that_is_no_int_is_refused(kb, revision):
+    kb.add_argument("f", "a")
+    with pytest.raises(NotFoundError, match="revision must be an int"):
+        kb.snapshot("f", at_revision=revision)
+
+
+def test_history_limits_zero_and_negative(kb):
+    kb.add_argument("f", "a")
+    kb.add_argument("f", "b")
+    assert kb.history(limit=0) == []
+    assert len(kb.history(limit=1)) == 1
+    assert len(kb.history(limit=10)) == len(kb.history()) == 3  # create_framework, a, b
+    with pytest.raises(IntegrityError, match="limit must not be negative"):
+        kb.history(limit=-1)
+    with pytest.raises(IntegrityError, match="limit must be an int"):
+        kb.history(limit="1")
+
+
+@pytest.mark.parametrize(
+    ("opts", "message"),
+    [
+        ({"premises": "rain"}, "premises must be a sequence of strings, not a str"),
+        ({"premises": ["rain", 1]}, "premises must be a sequence of strings"),
+        ({"premises": 3}, "premises must be a sequence of strings"),
+        ({"label": 123}, "label must be a string, not int"),
+    ],
+)
+def test_unusable_premises_and_labels_are_refused(kb, opts, message):
+    with pytest.raises(IntegrityError, match=message):
+        kb.add_argument("f", "a", **opts)
+    kb.add_argument("f", "a", premises=("rain", "wind"), label="A")
+    assert kb.arguments("f")[0].premises == ("rain", "wind")
+
+
+@pytest.mark.parametrize("fw", [[("x", "y")], None, "xy"])
+def test_importing_what_is_no_framework_is_refused(kb, fw):
+    with pytest.raises(FrameworkError, match="an AF or BAF is expected"):
+        kb.import_framework(fw, "g")
+    assert kb.frameworks() == [] and kb.transactions() == []

@@ -11,6 +11,7 @@ from reasoning import (
     AF,
     BAF,
     SEMANTICS,
+    FrameworkError,
     UnknownArgumentError,
     UnknownSemanticsError,
     acceptance,
@@ -200,3 +201,36 @@ def test_bipolar_codes_are_delegated() -> None:
             assert cred.witness is None or (a in cred.witness and cred.witness in exts)
             skep = acceptance(baf, a, sem, "skeptical")
             assert skep.accepted == all(a in e for e in exts)
+
+
+@pytest.mark.parametrize(
+    ("build", "message"),
+    [
+        (lambda: AF([1, 2], [(1, 2)]), "argument names must be strings, not int"),
+        (lambda: BAF(["a", None]), "argument names must be strings, not NoneType"),
+        (lambda: AF(None, []), "arguments must be an iterable of names, not NoneType"),
+        (lambda: AF(["a", "b"], [("a",)]), "attacks must be pairs of names"),
+        (lambda: AF(["a", "b"], [("a", "b", "a")]), "attacks must be pairs of names"),
+        (lambda: AF(["a", "b"], ["ab"]), "attacks must be pairs of names"),
+        (lambda: AF(["a", "b"], None), "attacks must be an iterable of pairs"),
+        (lambda: BAF(["a", "b"], [], [("a",)]), "supports must be pairs of names"),
+    ],
+)
+def test_malformed_frameworks_are_refused(build, message) -> None:
+    with pytest.raises(FrameworkError, match=message):
+        build()
+
+
+@pytest.mark.parametrize("fw", [[("a", "b")], None, "ab"])
+def test_the_api_refuses_what_is_no_framework(fw) -> None:
+    for call in (
+        lambda: extensions(fw, "PR"),
+        lambda: extensions(fw, "DPR"),
+        lambda: some_extension(fw, "PR"),
+        lambda: count_extensions(fw, "CO"),
+        lambda: accepted(fw, "a", "PR"),
+        lambda: acceptance(fw, "a", "GR", "skeptical"),
+        lambda: grounded(fw),
+    ):
+        with pytest.raises(FrameworkError, match="an AF or BAF is expected"):
+            call()
