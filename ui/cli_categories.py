@@ -27,7 +27,6 @@ from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
-from kb.store import KnowledgeBase
 from perception.agent import Answer, PerceptionAgent, synthetic_dictionary
 from perception.bow import Dictionary
 from perception.features import read_view
@@ -39,13 +38,14 @@ from perception.word_evidence import WordEvidence
 from ui.cli_kb import (
     Actor,
     JsonFlag,
+    KbUrl,
+    open_kb,
     require_directory,
     require_folder,
     require_image,
     shown_time,
     user_errors,
 )
-from ui.cli_learn import KbUrl
 from ui.iccma import writing
 
 out = Console(markup=False)  # names and paths are shown as given, never as markup
@@ -97,7 +97,7 @@ def teach(
         PerceptionAgent.check_target(model)
         views = _read_all(clouds)
         # a new model's first teach makes the KB; a taught one's KB must be there
-        with KnowledgeBase(kb, existing=PerceptionAgent.saved_in(model)) as store:
+        with open_kb(kb, create=not PerceptionAgent.saved_in(model)) as store:
             taught = ((c.points, c.normals) for _, c in tracked(views, f"teaching {label}"))
             agent = PerceptionAgent.teach_saved(model, label, taught, store, dictionary, actor)
             txid = last_written(store, LOCAL_HDP, model, [f"category:{label}"])
@@ -171,7 +171,7 @@ def ask(
             for name, (path, cloud) in zip(names, tracked(views, "asking"), strict=True)
         ]
         with (
-            KnowledgeBase(kb, existing=True) as store,
+            open_kb(kb) as store,
             store.transaction(actor, source="perception", note="seewhy perceive ask") as tx,
         ):
             for name, _, answer, evidence in answers:
@@ -257,7 +257,7 @@ def forget(
     with user_errors():
         if not PerceptionAgent.saved_in(model):  # before the KB is opened (or created)
             raise FileNotFoundError(f"no perception model in {model}")
-        with KnowledgeBase(kb, existing=True) as store:
+        with open_kb(kb) as store:
             try:
                 views = PerceptionAgent.forget_saved(model, label, store, actor)
             except KeyError as exc:
@@ -296,7 +296,7 @@ def changes(
     with user_errors():
         if not PerceptionAgent.saved_in(model):  # before the KB is opened (or created)
             raise FileNotFoundError(f"no perception model in {model}")
-        with KnowledgeBase(kb, existing=True) as store:
+        with open_kb(kb) as store:
             rows = model_changes(store, model)
     if as_json:
         typer.echo(json.dumps(rows, indent=1))

@@ -33,15 +33,11 @@ from learners.explain import explain_prediction
 from learners.multi_success import RewardABL
 from learners.persistence import META
 from learners.plots import learning_curves
-from ui.cli_kb import require_directory, require_image
+from ui.cli_kb import KbUrl, open_kb, require_directory, require_image
 from ui.iccma import BadInput, bad_input, writing
 
 out = Console(markup=False)  # names and paths are shown as given, never as markup
 learner_app = typer.Typer(no_args_is_help=True, help="A learner checkpointed in the KB.")
-KbUrl = Annotated[
-    str | None,
-    typer.Option("--kb", envvar="SEEWHY_KB", help="KB URL (default sqlite:///seewhy.db)."),
-]
 LEARNERS = {"abl": ABL, "aabl": AABL, "abl-eps": RewardABL}
 """``learner train --method``: each learner's name (``abl_eps`` is ``abl-eps`` too)."""
 LEARNER_NAMES = "abl, aabl, abl-eps (or abl_eps)"
@@ -234,7 +230,7 @@ def train(
             stream = task.stream(0)
         except ValueError as exc:
             raise BadInput(str(exc)) from None
-        with KnowledgeBase(kb) as store:
+        with open_kb(kb, create=True) as store:
             _check_trainable(store, framework)
             learner = LEARNERS[method](seed=seed)
             hits = run_once(learner, stream, task.behaviours(stream))
@@ -252,7 +248,7 @@ def why(
     """Explain the saved learner's prediction for INSTANCE in terms of its arguments."""
     with bad_input("seewhy learner why"):
         x = parse_instance(instance)
-        with KnowledgeBase(kb, existing=True) as store:
+        with open_kb(kb) as store:
             explanation = explain_prediction(_load(store, framework), x)
     typer.echo(explanation.to_json() if as_json else explanation.to_text())
 

@@ -22,7 +22,7 @@ from kb.errors import NotFoundError
 from kb.formats import read_framework
 from reasoning import AF
 from reasoning.explanation import MODES, ExplanationError, explain
-from ui.cli_kb import DEFAULT_FRAMEWORK, require_directory
+from ui.cli_kb import DEFAULT_FRAMEWORK, open_kb, require_directory
 from ui.iccma import ENGINES, BadInput, EngineOption, bad_input, check_choice, solve, writing
 from ui.regress import Report, SuiteError, run_suite
 
@@ -88,13 +88,12 @@ def why(
 
 def _why_object(name: str, url: str | None, as_json: bool, framework_given: bool) -> None:
     """``seewhy why NAME --object``: :func:`perception.recorded.explain_recorded`."""
-    from kb.store import KnowledgeBase
     from perception.recorded import explain_recorded
 
     with bad_input("seewhy why"):
         if framework_given:
             raise BadInput("--object explains a recognised object of the KB; it takes no -f or -F")
-        with KnowledgeBase(url, existing=True) as kb:
+        with open_kb(url) as kb:
             explained = explain_recorded(kb, name)
     if as_json:
         typer.echo(json.dumps(explained.to_dict(), indent=2))
@@ -121,10 +120,8 @@ def _framework(
         if revision is not None:
             raise BadInput("--revision goes with a KB framework (-F NAME); a file has none")
         return read_framework(file, fmt)
-    from kb.store import KnowledgeBase
-
     name = name or DEFAULT_FRAMEWORK
-    with KnowledgeBase(url, existing=True) as kb:
+    with open_kb(url) as kb:
         try:
             return kb.snapshot(name, at_revision=revision)
         except NotFoundError as exc:

@@ -20,7 +20,6 @@ import typer
 from rich.console import Console
 
 from kb.errors import NotFoundError
-from kb.store import KnowledgeBase
 from perception.agent import PerceptionAgent
 from perception.features import read_view
 from perception.io import Cloud
@@ -30,8 +29,15 @@ from perception.recognise import Recogniser, part_subject, parts_of_points
 from perception.render import recognised, render_segmentations
 from perception.synthetic import CATEGORIES, generate_dataset
 from ui.cli_categories import print_undo, tracked
-from ui.cli_kb import Actor, require_directory, require_folder, require_image, user_errors
-from ui.cli_learn import KbUrl
+from ui.cli_kb import (
+    Actor,
+    KbUrl,
+    open_kb,
+    require_directory,
+    require_folder,
+    require_image,
+    user_errors,
+)
 from ui.iccma import writing
 
 out = Console(markup=False)  # names and paths are shown as given, never as markup
@@ -57,7 +63,7 @@ def train(
         raise typer.BadParameter(f"{problem}; known: {known}", param_hint="--categories")
     require_folder(model, "--model")
     # The KB is opened first: one that cannot be opened fails before the teaching.
-    with user_errors(), KnowledgeBase(kb) as store:
+    with user_errors(), open_kb(kb, create=True) as store:
         Recogniser.check_kb(store, model)  # before the teaching, which takes a while
         rec = Recogniser()
         for view in generate_dataset(chosen, per_category, views, seed):
@@ -99,7 +105,7 @@ def teach(
         read = [(path, read_view(path)) for path in clouds]
         labelled = [(path, cloud, _part_of_each_point(path, cloud, names)) for path, cloud in read]
         # a new model's first teach makes the KB; a taught one's KB must be there
-        with KnowledgeBase(kb, existing=Recogniser.saved_in(model)) as store:
+        with open_kb(kb, create=not Recogniser.saved_in(model)) as store:
             taught = (
                 (cloud.points, each, cloud.normals)
                 for _, cloud, each in tracked(labelled, f"teaching {category}")
@@ -182,7 +188,7 @@ def see(
         read = read_view(cloud)
         if not Recogniser.saved_in(model):
             raise FileNotFoundError(_no_segmenter(model))
-        with KnowledgeBase(kb, existing=True) as store:
+        with open_kb(kb) as store:
             try:
                 recogniser = Recogniser.load(model, store)
             except NotFoundError as exc:

@@ -15,9 +15,7 @@ from collections.abc import Callable, Iterator
 import pytest
 from sqlalchemy import create_engine, inspect, select, table, text
 
-from kb.pgserver import PostgresServer, find_bindir
-
-BACKENDS = ("sqlite", "postgresql")
+from kb.pgserver import BACKENDS, PostgresServer, find_bindir
 
 
 @pytest.fixture(scope="session")
